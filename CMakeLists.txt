@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(slvs VERSION 0.1.0 DESCRIPTION "Visual servoing with structured light: analysis and verification"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(SLVS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLVS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# In-tree code includes <slvs/model/...>; the build tree gets include/slvs -> source root,
+# the install tree gets include/slvs/<folder>/ with the same layout.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/slvs SYMBOLIC)
+
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
+
+add_subdirectory(model)
+add_subdirectory(solvers)
+add_subdirectory(sim)
+add_subdirectory(apps)
+
+if(SLVS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SLVS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# Package for find_package(slvs).
+include(CMakePackageConfigHelpers)
+install(EXPORT slvsTargets NAMESPACE slvs:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slvs)
+configure_package_config_file(cmake/slvsConfig.cmake.in ${PROJECT_BINARY_DIR}/slvsConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slvs)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/slvsConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/slvsConfig.cmake ${PROJECT_BINARY_DIR}/slvsConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slvs)

@@ -1,0 +1,10 @@
+include(${PROJECT_SOURCE_DIR}/cmake/SlvsInstallHeaders.cmake)
+add_library(slvs_model INTERFACE)
+add_library(slvs::model ALIAS slvs_model)
+set_target_properties(slvs_model PROPERTIES EXPORT_NAME model)
+target_include_directories(slvs_model INTERFACE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(slvs_model INTERFACE Eigen3::Eigen)
+target_compile_features(slvs_model INTERFACE cxx_std_20)
+install(TARGETS slvs_model EXPORT slvsTargets)
+slvs_install_headers(model)

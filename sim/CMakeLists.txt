@@ -1,0 +1,8 @@
+include(${PROJECT_SOURCE_DIR}/cmake/SlvsInstallHeaders.cmake)
+file(GLOB slvs_sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(slvs_sim STATIC ${slvs_sim_sources})
+add_library(slvs::sim ALIAS slvs_sim)
+set_target_properties(slvs_sim PROPERTIES EXPORT_NAME sim)
+target_link_libraries(slvs_sim PUBLIC slvs_model slvs_solvers PRIVATE tomlplusplus::tomlplusplus)
+install(TARGETS slvs_sim EXPORT slvsTargets)
+slvs_install_headers(sim)

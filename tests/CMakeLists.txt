@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One executable per tests/test_*.cpp, so the suite builds in parallel.
+file(GLOB slvs_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${slvs_test_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE slvs_sim GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE SLVS_EXECUTABLE="$<TARGET_FILE:slvs>"
+                                             SLVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} slvs)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

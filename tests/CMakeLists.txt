@@ -11,3 +11,8 @@ foreach(source ${slvs_test_sources})
   add_dependencies(${name} slvs)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# find_package(slvs) from an install tree, used by a separate project.
+add_test(NAME InstallAndFindPackage
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 600)

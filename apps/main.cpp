@@ -5,10 +5,12 @@
 // "slvs: error: <message>". --help prints to stdout and exits 0.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <string>
 
+#include "command_registry.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -23,14 +25,7 @@ int report_error(std::string message) {
   return kErrorExit;
 }
 
-void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
-  command
-      .add_option("--set", overrides,
-                  "Override scenario keys, TOML value syntax; repeatable, applied in order (later "
-                  "wins), e.g. --set task.desired_depth=0.5 --set 'simulation.mode=\"discrete\"'")
-      ->type_name("KEY=VALUE")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-}
+using slvs::cli::add_set_option;
 
 }  // namespace
 
@@ -87,6 +82,13 @@ int main(int argc, char** argv) {
   plot->add_option("dir", plot_dir, "Output directory holding trajectory.csv")->type_name("DIR");
   plot->add_flag("--print-script", print_script,
                  "Print the embedded matplotlib script instead (apps/plot_trajectory.py)");
+  // Commands defined in their own files (command_registry.hpp), in name order.
+  auto entries = slvs::cli::command_entries();
+  std::sort(entries.begin(), entries.end(),
+            [](const auto& a, const auto& b) { return a.name < b.name; });
+  std::vector<slvs::cli::RegisteredCommand> registered;
+  for (const auto& entry : entries) registered.push_back(entry.setup(app));
+
   app.footer(
       "Plots run $SLVS_PYTHON (default /usr/bin/python3), which needs matplotlib.\n"
       "Exit codes: 0 success (also for runs that stop without converging), 2 error.");
@@ -117,6 +119,8 @@ int main(int argc, char** argv) {
     if (simulate->parsed()) return slvs::cli::run_simulate(scenario_file, run);
     if (features->parsed()) return slvs::cli::run_features(scenario_file, run.overrides);
     if (plot->parsed()) return slvs::cli::run_plot(plot_dir, print_script);
+    for (const auto& command : registered)
+      if (command.subcommand->parsed()) return command.run();
     return report_error("no command given; run 'slvs --help'");
   } catch (const std::exception& e) {
     return report_error(e.what());

@@ -15,7 +15,7 @@ class CliError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The embedded script, byte for byte apps/plot_trajectory.py (apps/plot_script.cpp).
+// The embedded script, byte for byte apps/plot_trajectory.py (embedded at build time).
 std::string_view plot_script();
 
 // The interpreter that runs it.

@@ -466,7 +466,7 @@ TEST_F(CliTest, EmbeddedPlotScriptMatchesSource) {
   const std::string source = read(fs::path(SLVS_SOURCE_DIR) / "apps" / "plot_trajectory.py");
   ASSERT_FALSE(source.empty());
   EXPECT_TRUE(r.out == source)
-      << "apps/plot_script.cpp is out of date: paste apps/plot_trajectory.py into its raw string";
+      << "the embedded script (cmake/SlvsEmbedText.cmake) differs from apps/plot_trajectory.py";
 }
 
 }  // namespace

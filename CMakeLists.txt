@@ -20,6 +20,7 @@ find_package(SUNDIALS 6 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 
 # In-tree code includes <slvs/model/...>; the build tree gets include/slvs -> source root,
 # the install tree gets include/slvs/<folder>/ with the same layout.
@@ -31,6 +32,7 @@ add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-
 add_subdirectory(model)
 add_subdirectory(solvers)
 add_subdirectory(sim)
+add_subdirectory(analysis)
 add_subdirectory(apps)
 
 if(SLVS_BUILD_TESTS)

@@ -1,6 +1,6 @@
 file(GLOB slvs_app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slvs ${slvs_app_sources})
-target_link_libraries(slvs PRIVATE slvs_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(slvs PRIVATE slvs_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(slvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS slvs)
 include(${PROJECT_SOURCE_DIR}/cmake/SlvsEmbedText.cmake)

@@ -132,7 +132,7 @@ RayHit<S> intersect(const Quadric<S>& quadric, const Vec3<S>& O, const Vec3<S>& 
   const S disc = b * b - a * c;
   if (disc < S(0)) return {RayHitStatus::kMiss, S(0)};
   const S root = sqrt(disc);
-  const S h = b >= S(0) ? -(b + root) : -(b - root);
+  const S h = b >= S(0) ? S(-(b + root)) : S(-(b - root));
   S m1 = h / a, m2 = (h != S(0)) ? c / h : h / a;
   if (m1 > m2) std::swap(m1, m2);
   if (m1 > S(0)) return {RayHitStatus::kHit, m1};

@@ -1,5 +1,7 @@
 #include <slvs/sim/servo_system.hpp>
 
+#include <slvs/sim/closed_loop.hpp>
+
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
@@ -144,52 +146,28 @@ ObjectView view_object(const std::vector<Eigen::Vector3d>& world_points, const P
   return v;
 }
 
-// Gain, control law, saturation, hand-eye: fills e, L_hat, v_*, conditioning.
+// Control law (closed_loop.hpp) and the conditioning of the used L_hat on the controlled DOF.
 void close_loop(const ServoSystem& sys, const MatX6<double>& L_current, Evaluation& ev) {
-  const ControllerConfig& c = sys.scenario.controller;
-  ev.e = ev.s - sys.s_star;
-  switch (c.interaction) {
-    case InteractionChoice::kCurrent:
-      ev.L_hat = L_current;
-      break;
-    case InteractionChoice::kDesired:
-      ev.L_hat = sys.L_star;
-      break;
-    case InteractionChoice::kMean:
-      ev.L_hat = 0.5 * (L_current + sys.L_star);
-      break;
-  }
+  const ControlOutput<double> u = control_output<double>(sys, ev.s, L_current);
+  ev.e = u.e;
+  ev.L_hat = u.L_hat;
+  ev.gain = u.gain;
+  ev.v_command = u.v_command;
+  ev.v_applied = u.v_applied;
   const Eigen::MatrixXd Lc =
       sys.plane_dof_only ? restrict_to_plane_dof<double>(ev.L_hat) : Eigen::MatrixXd(ev.L_hat);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(Lc);
   const auto& sv = svd.singularValues();
   const int r = std::max(1, std::min<int>(sys.L_star_rank, sv.size()));
   ev.lhat_conditioning = sv(0) > 0 ? sv(r - 1) / sv(0) : 0.0;
-
-  double gain = c.gain;
-  if (c.gain_at_zero > 0) {
-    const double l0 = c.gain_at_zero, linf = c.gain;
-    gain = l0 > linf
-               ? (l0 - linf) * std::exp(-c.gain_slope_at_zero * ev.e.norm() / (l0 - linf)) + linf
-               : l0;
-  }
-  ev.gain = gain;
-  Vec6<double> v = control_screw<double>(ev.L_hat, ev.e, sys.plane_dof_only, gain);
-  double scale = 1.0;
-  const double vn = v.head<3>().norm(), wn = v.tail<3>().norm();
-  if (c.max_linear_speed > 0 && vn > c.max_linear_speed)
-    scale = std::min(scale, c.max_linear_speed / vn);
-  if (c.max_angular_speed > 0 && wn > c.max_angular_speed)
-    scale = std::min(scale, c.max_angular_speed / wn);
-  ev.v_command = v * scale;
-  ev.v_applied.head<3>() = sys.hand_eye * ev.v_command.head<3>();
-  ev.v_applied.tail<3>() = sys.hand_eye * ev.v_command.tail<3>();
 }
 
-Evaluation evaluate_laser(const ServoSystem& sys, const Surface<double>& surface_c) {
+// Truth at a configuration: spots, pixels, statuses, validity margin, axis tilt and depth, and
+// (when every spot is visible) the true L of the features measured from those pixels.
+Evaluation laser_truth(const ServoSystem& sys, const Surface<double>& surface_c,
+                       LaserMeasurement<double>& m) {
   Evaluation ev;
-  const LaserMeasurement<double> m =
-      measure_spots(sys.true_sensor, sys.true_camera, sys.model_camera, surface_c);
+  m = measure_spots(sys.true_sensor, sys.true_camera, sys.model_camera, surface_c);
   ev.validity_margin = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < m.spots.size(); ++k) {
     const Spot<double>& sp = m.spots[k];
@@ -213,13 +191,24 @@ Evaluation evaluate_laser(const ServoSystem& sys, const Surface<double>& surface
     return ev;
   }
   ev.valid = true;
-  ev.s = feature_value<double>(sys.features, m.measured);
   ev.L = true_interaction(sys.features, sys.true_sensor, sys.true_camera, sys.model_camera, m);
+  return ev;
+}
+
+void control_from_measured(const ServoSystem& sys, const ImagePoints<double>& measured,
+                           Evaluation& ev) {
+  ev.s = feature_value<double>(sys.features, measured);
   const bool current_needed = sys.scenario.controller.interaction != InteractionChoice::kDesired;
-  const MatX6<double> L_current =
-      current_needed ? model_interaction<double>(sys.features, sys.model_sensor, m.measured)
-                     : sys.L_star;
-  close_loop(sys, L_current, ev);
+  close_loop(sys,
+             current_needed ? model_interaction<double>(sys.features, sys.model_sensor, measured)
+                            : sys.L_star,
+             ev);
+}
+
+Evaluation evaluate_laser(const ServoSystem& sys, const Surface<double>& surface_c) {
+  LaserMeasurement<double> m;
+  Evaluation ev = laser_truth(sys, surface_c, m);
+  if (ev.valid) control_from_measured(sys, m.measured, ev);
   return ev;
 }
 
@@ -243,6 +232,21 @@ void axis_tilt_and_depth(const Surface<double>& surface_c, double& tilt_deg, dou
   depth = hit.mu;
   const Eigen::Vector3d n = unit_normal(surface_c, Eigen::Vector3d(0, 0, hit.mu));
   tilt_deg = std::atan2(n.head<2>().norm(), std::abs(n.z())) / kDegToRad;  // exact near 0
+}
+
+Evaluation evaluate_from_pixels(const ServoSystem& sys, const std::vector<Eigen::Vector2d>& pixels,
+                                const Surface<double>& surface_c) {
+  if (sys.object_task) throw ServoError("task.features: evaluate_from_pixels needs laser features");
+  if (pixels.size() != sys.model_sensor.size())
+    throw ServoError("evaluate_from_pixels: one pixel per laser is needed");
+  LaserMeasurement<double> m;
+  Evaluation ev = laser_truth(sys, surface_c, m);
+  if (!ev.valid) return ev;
+  ImagePoints<double> measured;
+  for (const auto& px : pixels) measured.push_back(sys.model_camera.normalised(px));
+  ev.pixels = pixels;
+  control_from_measured(sys, measured, ev);
+  return ev;
 }
 
 PlaneDepth<double> plane_in_camera(const ServoSystem& sys, const Pose<double>& pose) {

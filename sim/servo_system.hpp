@@ -71,6 +71,11 @@ struct Evaluation {
 
 // Full pose (world-from-camera).
 Evaluation evaluate_pose(const ServoSystem& system, const Pose<double>& pose);
+// Laser tasks, measured pixels given (e.g. detected in an image): s, e, L_hat and the control come
+// from `pixels` (one per laser, in laser order); the truth fields (statuses, validity, true L,
+// tilt, depth) from the true spots on the surface (camera frame); `pixels` holds the given ones.
+Evaluation evaluate_from_pixels(const ServoSystem& system, const std::vector<Eigen::Vector2d>& pixels,
+                                const Surface<double>& surface_in_camera);
 // Reduced planar model: the true plane in the camera frame (laser tasks, planar surface only).
 Evaluation evaluate_plane(const ServoSystem& system, const PlaneDepth<double>& plane);
 

@@ -5,7 +5,7 @@ file(GLOB slvs_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 foreach(source ${slvs_test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE slvs_sim GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE slvs_analysis GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE SLVS_EXECUTABLE="$<TARGET_FILE:slvs>"
                                              SLVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} slvs)

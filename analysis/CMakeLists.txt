@@ -1,0 +1,8 @@
+include(${PROJECT_SOURCE_DIR}/cmake/SlvsInstallHeaders.cmake)
+file(GLOB slvs_analysis_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(slvs_analysis STATIC ${slvs_analysis_sources})
+add_library(slvs::analysis ALIAS slvs_analysis)
+set_target_properties(slvs_analysis PROPERTIES EXPORT_NAME analysis)
+target_link_libraries(slvs_analysis PUBLIC slvs_sim)
+install(TARGETS slvs_analysis EXPORT slvsTargets)
+slvs_install_headers(analysis)

@@ -1,0 +1,168 @@
+// Equilibria and local stability (analysis/), including MODEL.md section 7 items 4 (hand-eye
+// rotation error) and 6 (curvature), and the stall of the 8-coordinate points set.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <slvs/analysis/stability.hpp>
+
+namespace slvs {
+namespace {
+
+Scenario base() {
+  Scenario s;
+  s.task.initial_position = Eigen::Vector3d(0.05, -0.03, -1.0);
+  s.task.initial_rotation_deg = Eigen::Vector3d(20.0, -15.0, 0.0);
+  s.simulation.t_final = 30.0;
+  return s;
+}
+
+struct Analysis {
+  EquilibriumResult eq;
+  StabilityResult st;
+};
+
+Analysis analyse(const Scenario& s) {
+  const ServoSystem sys = build_servo_system(s);
+  Analysis a;
+  a.eq = find_equilibrium(sys);
+  a.st = local_stability(sys, a.eq);
+  return a;
+}
+
+// Perfect conditions, decoupled + L*: the root is the goal and J = -lambda I (MODEL.md 7.1 at
+// w = 0: tilt block I + w w' = I, depth row (alpha gamma, beta gamma, 1) = (0, 0, 1)).
+TEST(Equilibrium, PerfectDecoupledIsTheGoalWithEigenvaluesMinusLambda) {
+  Scenario s = base();
+  s.controller.gain = 0.7;
+  const Analysis a = analyse(s);
+  ASSERT_TRUE(a.eq.found);
+  EXPECT_EQ(a.eq.kind, "converged");
+  EXPECT_EQ(a.eq.method, "planar_newton");
+  EXPECT_LT(std::abs(a.eq.tilt_deg), 1e-9);
+  EXPECT_LT(std::abs(a.eq.depth_error), 1e-9);
+  EXPECT_LT(a.eq.full_pose_screw_norm, 1e-9);
+  EXPECT_EQ(a.st.verdict, "stable");
+  ASSERT_EQ(a.st.eigenvalues.size(), 3u);
+  for (const auto& e : a.st.eigenvalues) {
+    EXPECT_NEAR(e.real(), -0.7, 1e-7);
+    EXPECT_NEAR(e.imag(), 0.0, 1e-7);
+  }
+  // The autodiff Jacobian agrees with central differences (h = 1e-6: error ~ h^2 + eps/h).
+  EXPECT_LT(a.st.jacobian_check_error, 1e-7);
+}
+
+// Focal error k, s* from the model: the root is the parallel plane at k Z* (MODEL.md 7.3); for the
+// decoupled set with L*, s~ = s / k, so J = -(lambda / k) I.
+TEST(Equilibrium, FocalErrorMovesTheRootToKTimesTheDepth) {
+  for (double k : {0.7, 1.3}) {
+    Scenario s = base();
+    s.task.desired = DesiredSource::kModel;
+    s.errors.fx_scale = s.errors.fy_scale = k;
+    const Analysis a = analyse(s);
+    ASSERT_TRUE(a.eq.found) << k;
+    EXPECT_EQ(a.eq.kind, "converged");
+    EXPECT_LT(std::abs(a.eq.tilt_deg), 1e-9);
+    EXPECT_NEAR(a.eq.depth_error, (k - 1.0) * s.task.desired_depth, 1e-9);
+    EXPECT_EQ(a.st.verdict, "stable");
+    for (const auto& e : a.st.eigenvalues) EXPECT_NEAR(e.real(), -1.0 / k, 1e-7) << k;
+  }
+}
+
+// Under a small misalignment with s* from the model: robust cancels e at zero tilt; decoupled
+// cancels e at a tilt (about delta Z^2/L^2, docs/math.md); the 8-coordinate points set cannot
+// cancel e and stalls where L*^+ e = 0 with e != 0 - a different outcome, reported as such.
+TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
+  Scenario s = base();
+  s.task.desired = DesiredSource::kModel;
+  s.errors.sensor_rotation_deg = Eigen::Vector3d(0.1, 0.05, 0.0);
+  s.errors.sensor_translation = Eigen::Vector3d(0.002, 0.0, 0.0);
+  s.task.features = FeatureSetKind::kRobust;
+  const Analysis robust = analyse(s);
+  ASSERT_TRUE(robust.eq.found);
+  EXPECT_EQ(robust.eq.kind, "converged");
+  EXPECT_LT(robust.eq.tilt_deg, 1e-8);
+  s.task.features = FeatureSetKind::kDecoupled;
+  const Analysis decoupled = analyse(s);
+  ASSERT_TRUE(decoupled.eq.found);
+  EXPECT_EQ(decoupled.eq.kind, "converged");
+  // The rotation about y shifts the spots like delta = tan(0.05 deg): a tilt of about
+  // delta Z^2 / L^2 ~ 2 deg from it, more from the rotation about x; 9.3 deg here.
+  EXPECT_GT(decoupled.eq.tilt_deg, 5.0);
+  EXPECT_LT(decoupled.eq.tilt_deg, 15.0);
+  s.task.features = FeatureSetKind::kPoints;
+  const Analysis points = analyse(s);
+  ASSERT_TRUE(points.eq.found);
+  EXPECT_EQ(points.eq.kind, "stalled");
+  EXPECT_GT(points.eq.error_norm, 1e-3);
+  EXPECT_LT(points.eq.screw_norm, 1e-9);
+  EXPECT_EQ(points.st.verdict, "stable");  // a stable stall: the loop really ends there
+}
+
+// MODEL.md 7.4: a hand-eye rotation phi about the optical axis turns the tilt block of the
+// linearisation into -lambda Rot(phi): eigenvalues -lambda (cos phi +- i sin phi); stable iff
+// phi < 90 deg.
+TEST(Stability, HandEyeRotationNeedsLessThanNinetyDegrees) {
+  for (double phi : {0.0, 30.0, 60.0, 85.0, 89.0, 91.0, 95.0, 120.0}) {
+    Scenario s = base();
+    s.errors.hand_eye_rotation_deg = Eigen::Vector3d(0.0, 0.0, phi);
+    const ServoSystem sys = build_servo_system(s);
+    EquilibriumOptions opt;
+    opt.start_from_simulation = false;  // beyond 90 deg the loop never gets there
+    const EquilibriumResult eq = find_equilibrium(sys, opt);
+    ASSERT_TRUE(eq.found) << phi;
+    const StabilityResult st = local_stability(sys, eq);
+    const double c = std::cos(phi * kDegToRad);
+    EXPECT_NEAR(st.max_real_part, -c, 1e-7) << phi;  // -c >= -1, the depth eigenvalue
+    EXPECT_EQ(st.verdict, phi < 90.0 ? "stable" : "unstable") << phi;
+    EXPECT_NEAR(st.min_interaction_real_part, c, 1e-7) << phi;
+  }
+}
+
+// MODEL.md 7.6: along a section of curvature kappa (> 0 convex) at working distance Z0 the tilt
+// gain becomes (1 + kappa Z0): a concave cylinder of radius R is locally stable only if R > Z0.
+// The formula is first order in the spot offset L: the tolerance 2 (L/R)^2 covers the second-order
+// terms (they reach 1.6 (L/R)^2 at R = 0.3 m, L = 0.1 m).
+TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
+  const double Z0 = 0.6, L = 0.1;
+  for (double R : {0.3, 0.5, 0.55, 0.65, 1.0, 2.0}) {
+    for (bool concave : {false, true}) {
+      if (concave && R < 0.5) continue;  // the camera would sit outside the cylinder
+      Scenario s = base();
+      s.surface.type = SurfaceType::kEllipticCylinder;
+      s.surface.axis = Eigen::Vector3d::UnitY();
+      s.surface.major_direction = Eigen::Vector3d::UnitZ();
+      s.surface.radii = Eigen::Vector2d(R, R);
+      s.surface.center = Eigen::Vector3d(0, 0, concave ? -R : R);
+      s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.65);
+      s.task.initial_rotation_deg = Eigen::Vector3d(3.0, -4.0, 0.0);
+      const ServoSystem sys = build_servo_system(s);
+      EquilibriumOptions opt;
+      opt.start_from_simulation = false;
+      const EquilibriumResult eq = find_equilibrium(sys, opt);
+      ASSERT_TRUE(eq.found) << R;
+      EXPECT_EQ(eq.kind, "converged");
+      const StabilityResult st = local_stability(sys, eq);
+      ASSERT_EQ(st.model, "full_pose");
+      const double kappa = (concave ? -1.0 : 1.0) / R;
+      const double predicted = 1.0 + kappa * Z0;
+      // Eigenvalues: -1 (depth), -1 (tilt along the axis, no curvature), -(gain across it).
+      double across = 0.0;
+      int minus_one = 0;
+      for (const auto& e : st.eigenvalues) {
+        EXPECT_NEAR(e.imag(), 0.0, 1e-6);
+        if (std::abs(e.real() + 1.0) < 1e-6 && minus_one < 2)
+          ++minus_one;
+        else
+          across = -e.real();
+      }
+      EXPECT_EQ(minus_one, 2) << R;
+      EXPECT_NEAR(across, predicted, 2.0 * (L / R) * (L / R))
+          << (concave ? "concave" : "convex") << " R = " << R;
+      EXPECT_EQ(st.verdict, (concave && R < Z0) ? "unstable" : "stable") << R;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace slvs

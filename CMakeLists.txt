@@ -20,6 +20,10 @@ find_package(SUNDIALS 6 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Debian ships NLopt's C and C++ builds under one package name: take the C++ one (nlopt.hpp and
+# the C++-only algorithms), NLopt::nlopt_cxx.
+find_package(NLopt 2.7 REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
+             NO_DEFAULT_PATH)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 
 # In-tree code includes <slvs/model/...>; the build tree gets include/slvs -> source root,

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libsundials-dev libnlopt-cxx-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libboost-dev
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libboost-dev libmpfi-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib
 )

@@ -166,3 +166,72 @@ TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
 
 }  // namespace
 }  // namespace slvs
+
+namespace slvs {
+namespace {
+
+// MODEL.md 7.6, second half. s* from the model (a plane), 4 epipolar coordinates of the cross:
+// the null space of L*' is e ~ (1, -1, 1, -1) (spots 1, 3 against 2, 4), which is exactly what a
+// cylinder's curvature across its axis produces, so the loop stalls with e != 0. With the cross at
+// 45 deg to the axis every spot sees the same normal curvature, e ~ (1, 1, 1, 1) is cancelled by a
+// depth change, and the task function vanishes.
+Scenario cylinder_points(double axis_angle_deg) {
+  Scenario s;
+  s.task.features = FeatureSetKind::kPoints;
+  s.task.point_coordinates = PointCoordinates::kEpipolar;
+  s.task.desired = DesiredSource::kModel;
+  s.surface.type = SurfaceType::kEllipticCylinder;
+  const double a = axis_angle_deg * kDegToRad;
+  s.surface.axis = Eigen::Vector3d(std::sin(a), std::cos(a), 0.0);
+  s.surface.major_direction = Eigen::Vector3d::UnitZ();
+  s.surface.radii = Eigen::Vector2d(1.0, 1.0);
+  s.surface.center = Eigen::Vector3d(0, 0, 1.0);
+  s.task.initial_position = Eigen::Vector3d(0, 0, -0.7);
+  s.task.initial_rotation_deg = Eigen::Vector3d::Zero();
+  s.simulation.t_final = 40.0;
+  return s;
+}
+
+TEST(CurvedEquilibria, CylinderStallsTheFourCoordinatePointsSetUnlessAt45Degrees) {
+  const ServoSystem along = build_servo_system(cylinder_points(0.0));
+  const EquilibriumResult stall = find_equilibrium(along);
+  ASSERT_TRUE(stall.found);
+  EXPECT_EQ(stall.kind, "stalled");
+  EXPECT_GT(stall.error_norm, 1e-3);
+  EXPECT_LT(stall.screw_norm, 1e-9);
+  const Eigen::VectorXd e = evaluate_pose(along, stall.pose).e;
+  const Eigen::Vector4d pattern = Eigen::Vector4d(1, -1, 1, -1).normalized();
+  EXPECT_NEAR(std::abs(e.normalized().dot(pattern)), 1.0, 1e-9);  // e in the null space of L*'
+  EXPECT_EQ(local_stability(along, stall).verdict, "stable");     // the loop really ends there
+
+  const ServoSystem diagonal = build_servo_system(cylinder_points(45.0));
+  const EquilibriumResult cancel = find_equilibrium(diagonal);
+  ASSERT_TRUE(cancel.found);
+  EXPECT_EQ(cancel.kind, "converged");
+  EXPECT_LT(cancel.error_norm, 1e-9);
+}
+
+// On a sphere the task function cancels on a continuum: rotating the equilibrium pose about the
+// sphere's centre keeps e = 0.
+TEST(CurvedEquilibria, SphereCancelsOnAContinuumOfPoses) {
+  Scenario s = cylinder_points(0.0);
+  s.surface.type = SurfaceType::kSphere;
+  s.surface.radius = 1.0;
+  const ServoSystem sys = build_servo_system(s);
+  const EquilibriumResult eq = find_equilibrium(sys);
+  ASSERT_TRUE(eq.found);
+  EXPECT_EQ(eq.kind, "converged");
+  const Eigen::Vector3d center = s.surface.center;
+  for (const Eigen::Vector3d w :
+       {Eigen::Vector3d(0.17, 0.1, 0.0), Eigen::Vector3d(-0.3, 0.2, 0.5)}) {
+    const Eigen::Matrix3d R = so3_exp<double>(w);
+    const Pose<double> moved{R * eq.pose.R, center + R * (eq.pose.p - center)};
+    const Evaluation ev = evaluate_pose(sys, moved);
+    ASSERT_TRUE(ev.valid);
+    EXPECT_LT(ev.e.norm(), 1e-9);
+    EXPECT_LT(ev.v_command.norm(), 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace slvs

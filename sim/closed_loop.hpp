@@ -34,21 +34,30 @@ ControlOutput<S> control_output(const ServoSystem& sys, const VecX<S>& s,
   out.e = s - sys.s_star.cast<S>();
   const MatX6<S> L_star = sys.L_star.cast<S>();
   switch (c.interaction) {
-    case InteractionChoice::kCurrent: out.L_hat = L_current; break;
-    case InteractionChoice::kDesired: out.L_hat = L_star; break;
-    case InteractionChoice::kMean: out.L_hat = S(0.5) * (L_current + L_star); break;
+    case InteractionChoice::kCurrent:
+      out.L_hat = L_current;
+      break;
+    case InteractionChoice::kDesired:
+      out.L_hat = L_star;
+      break;
+    case InteractionChoice::kMean:
+      out.L_hat = S(0.5) * (L_current + L_star);
+      break;
   }
   out.gain = S(c.gain);
   if (c.gain_at_zero > 0 && c.gain_at_zero > c.gain) {
     const double span = c.gain_at_zero - c.gain;
-    out.gain = S(span) * exp(-S(c.gain_slope_at_zero / span) * sqrt(out.e.squaredNorm())) + S(c.gain);
+    out.gain =
+        S(span) * exp(-S(c.gain_slope_at_zero / span) * sqrt(out.e.squaredNorm())) + S(c.gain);
   } else if (c.gain_at_zero > 0) {
     out.gain = S(c.gain_at_zero);
   }
   Vec6<S> v = control_screw<S>(out.L_hat, out.e, sys.plane_dof_only, out.gain);
   S scale(1);
-  const S vn = sqrt(v.template head<3>().squaredNorm()), wn = sqrt(v.template tail<3>().squaredNorm());
-  if (c.max_linear_speed > 0 && vn * scale > S(c.max_linear_speed)) scale = S(c.max_linear_speed) / vn;
+  const S vn = sqrt(v.template head<3>().squaredNorm()),
+          wn = sqrt(v.template tail<3>().squaredNorm());
+  if (c.max_linear_speed > 0 && vn * scale > S(c.max_linear_speed))
+    scale = S(c.max_linear_speed) / vn;
   if (c.max_angular_speed > 0 && wn * scale > S(c.max_angular_speed))
     scale = S(c.max_angular_speed) / wn;
   out.v_command = v * scale;

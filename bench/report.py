@@ -17,6 +17,9 @@ import os
 import sys
 
 PROGRAMS = ("bench_features", "bench_control", "bench_trajectory")
+# Programs reported generically (one table each: time per iteration and every counter), in this
+# order when their JSON is present: detection, basins, layouts, certification.
+EXTRA_PROGRAMS = ("bench_detect", "bench_basin", "bench_layout", "bench_certify")
 LASER_SETS = ("plane3d", "points", "points_combination", "area_angles", "decoupled", "robust")
 TO_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
 
@@ -200,6 +203,43 @@ def trajectory_tables(r):
     return lines
 
 
+def extra_table(r, directory, program):
+    """Every benchmark of `program` with its CPU time and counters (the ratios these programs
+    report, e.g. the detector's speed-up over SimpleBlobDetector, are counters computed in the
+    same run)."""
+    path = os.path.join(directory, program + ".json")
+    if not os.path.exists(path):
+        return []
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        r.problems.append(f"{path}: {e}")
+        return []
+    lines = ["", f"## {program}", "", "| benchmark | time | counters |", "|---|---|---|"]
+    seen = set()
+    skip = {"name", "run_name", "run_type", "family_index", "per_family_instance_index",
+            "repetitions", "repetition_index", "threads", "iterations", "real_time", "cpu_time",
+            "time_unit", "aggregate_name", "aggregate_unit", "label", "error_occurred",
+            "error_message"}
+    for b in data.get("benchmarks", []):
+        name = b.get("run_name", b["name"])
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        if name in seen and b.get("run_type") != "aggregate":
+            continue
+        seen.add(name)
+        if b.get("error_occurred"):
+            r.problems.append(f"{name}: {b.get('error_message', 'error')}")
+            lines.append(f"| {name} | error | |")
+            continue
+        t = b["cpu_time"] * TO_NS[b.get("time_unit", "ns")]
+        counters = ", ".join(f"{k} {v:.4g}" for k, v in b.items()
+                             if k not in skip and isinstance(v, (int, float)))
+        lines.append(f"| {name} | {fmt_time(t)} | {counters} |")
+    return lines
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results_dir")
@@ -211,6 +251,8 @@ def main():
         results.load(args.results_dir, program)
     lines = header(results) + features_table(results) + control_table(results)
     lines += trajectory_tables(results)
+    for program in EXTRA_PROGRAMS:
+        lines += extra_table(results, args.results_dir, program)
     if results.problems:
         lines += ["", "## Problems", ""] + [f"- {p}" for p in results.problems]
     text = "\n".join(lines) + "\n"

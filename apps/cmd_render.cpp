@@ -1,0 +1,121 @@
+// slvs render: one synthetic frame of a scenario at its initial (or desired) pose (docs/images.md).
+//
+//   slvs render --scenario FILE --out FRAME.png [--set KEY=VALUE ...] [--pose initial|desired]
+//               [--seed N] [--noise SIGMA] [--beam-radius M] [--supersampling N] [--gate PX]
+//               [--annotate]
+//
+// Writes the PNG atomically (a temporary file renamed onto FRAME.png), prints the ground truth of
+// every spot and, with --annotate, the detections drawn over the frame instead of the raw frame.
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <slvs/sim/detect.hpp>
+#include <slvs/sim/output_files.hpp>
+#include <slvs/sim/render.hpp>
+#include <slvs/sim/scenario_toml.hpp>
+
+#include "command_registry.hpp"
+
+namespace slvs::cli {
+namespace {
+
+struct RenderCliOptions {
+  std::string scenario_file;
+  std::string out;
+  std::vector<std::string> overrides;
+  std::string pose = "initial";
+  std::uint64_t seed = 1;
+  double noise = RenderOptions{}.read_noise;
+  double beam_radius = RenderOptions{}.beam_radius;
+  int supersampling = RenderOptions{}.supersampling;
+  double gate = DetectorOptions{}.gate;
+  bool annotate = false;
+};
+
+std::string png_bytes(const cv::Mat& image) {
+  std::vector<unsigned char> buffer;
+  if (!cv::imencode(".png", image, buffer)) throw OutputError("render: PNG encoding failed");
+  return std::string(buffer.begin(), buffer.end());
+}
+
+int run_render(const RenderCliOptions& o) {
+  const Scenario scenario = load_scenario_file(o.scenario_file, o.overrides);
+  const ServoSystem sys = build_servo_system(scenario);
+  if (sys.object_task)
+    throw ServoError("task.features: render needs laser features (object_points has no spots)");
+  const Pose<double> pose =
+      o.pose == "desired" ? sys.desired_pose
+                          : pose_from_position_rotation_deg<double>(
+                                scenario.task.initial_position, scenario.task.initial_rotation_deg);
+  RenderOptions ro;
+  ro.seed = o.seed;
+  ro.read_noise = o.noise;
+  ro.beam_radius = o.beam_radius;
+  ro.supersampling = o.supersampling;
+  const RenderedFrame frame = render_frame(sys, pose, ro);
+  cv::Mat image = frame.image;
+  std::string detection_text;
+  if (o.annotate) {
+    DetectorOptions dop;
+    dop.gate = o.gate;
+    SpotDetector detector(sys.model_camera, sys.model_sensor, dop);
+    const DetectionResult d = detector.detect(frame.image);
+    std::vector<Eigen::Vector2d> truth;
+    for (const auto& t : frame.truth)
+      if (t.drawn) truth.push_back(t.pixel);
+    image = draw_detections(frame.image, detector.segments(), d, &truth, 1);
+    const std::string failure = d.failure();
+    detection_text = failure.empty() ? "every spot detected" : failure;
+  }
+  write_file_atomic(o.out, png_bytes(image));
+
+  std::printf("scenario '%s': %s pose, %dx%d, seed %llu\n", scenario.name.c_str(), o.pose.c_str(),
+              image.cols, image.rows, static_cast<unsigned long long>(o.seed));
+  for (std::size_t k = 0; k < frame.truth.size(); ++k) {
+    const SpotTruth& t = frame.truth[k];
+    std::printf("  spot %zu: %-14s (%.3f, %.3f) px, peak %.0f over %.0f grey, incidence %.1f deg\n",
+                k + 1, t.occluded ? "occluded" : to_string(t.status), t.pixel.x(), t.pixel.y(),
+                t.peak, t.background, t.incidence_deg);
+  }
+  if (o.annotate) std::printf("  detection: %s\n", detection_text.c_str());
+  std::printf("  wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+const CommandRegistration kRender("render", [](CLI::App& app) {
+  auto o = std::make_shared<RenderCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "render", "Render one camera frame of the laser spots (PNG) at the scenario's initial pose");
+  sub->add_option("--scenario", o->scenario_file, "Scenario file (TOML)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("--out", o->out, "Output PNG (replaced on success)")
+      ->type_name("FILE")
+      ->required();
+  add_set_option(*sub, o->overrides);
+  sub->add_option("--pose", o->pose, "Camera pose")
+      ->check(CLI::IsMember({"initial", "desired"}))
+      ->default_str("initial");
+  sub->add_option("--seed", o->seed, "Noise seed")->default_str("1");
+  sub->add_option("--noise", o->noise, "Read noise, grey levels (standard deviation)")
+      ->default_str("2");
+  sub->add_option("--beam-radius", o->beam_radius, "Laser 1/e^2 beam radius, m")
+      ->default_str("0.0015");
+  sub->add_option("--supersampling", o->supersampling, "Rays per pixel along each axis")
+      ->default_str("2");
+  sub->add_option("--gate", o->gate,
+                  "Detector: maximum distance of a spot to its laser's epipolar segment, px (widen "
+                  "it for a misaligned sensor)")
+      ->default_str("20");
+  sub->add_flag("--annotate", o->annotate,
+                "Run the detector and draw its result (segments, detections, truth)");
+  return RegisteredCommand{sub, [o] { return run_render(*o); }};
+});
+
+}  // namespace
+}  // namespace slvs::cli

@@ -1,0 +1,489 @@
+// slvs validate: the closed loop on rendered images beside the analytic discrete loop
+// (docs/images.md, docs/cli.md).
+//
+//   slvs validate --scenario FILE [--out DIR] [--set KEY=VALUE ...] [--frames K] [--seed N]
+//                 [--noise SIGMA] [--beam-radius M] [--supersampling N] [--gate PX] [--no-tracking]
+//
+// Both loops run in discrete time at the scenario's period (simulation.mode is forced to
+// "discrete"). DIR (default results/validate) receives, atomically: validate.csv (one row per
+// image-loop frame), summary.json, scenario.toml, spot_error.png, trajectory_difference.png,
+// error_norm.png and K annotated frames frame_<k>.png.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <slvs/sim/image_loop.hpp>
+#include <slvs/sim/output_files.hpp>
+#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/sim/trajectory_io.hpp>
+
+#include "command_registry.hpp"
+#include "json_output.hpp"
+
+namespace slvs::cli {
+namespace {
+
+using json = nlohmann::ordered_json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ValidateCliOptions {
+  std::string scenario_file;
+  std::string out = "results/validate";
+  std::vector<std::string> overrides;
+  int frames = 4;
+  std::uint64_t seed = 1;
+  double noise = RenderOptions{}.read_noise;
+  double beam_radius = RenderOptions{}.beam_radius;
+  int supersampling = RenderOptions{}.supersampling;
+  double gate = DetectorOptions{}.gate;
+  bool no_tracking = false;
+};
+
+std::string png_bytes(const cv::Mat& image) {
+  std::vector<unsigned char> buffer;
+  if (!cv::imencode(".png", image, buffer)) throw OutputError("validate: PNG encoding failed");
+  return std::string(buffer.begin(), buffer.end());
+}
+
+std::string fixed(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+// ---- Line plots drawn with OpenCV (no Python needed). ----
+struct Series {
+  std::string name;
+  std::vector<double> x, y;
+  cv::Scalar color;
+};
+
+struct Panel {
+  std::string title, ylabel;
+  std::vector<Series> series;
+  bool log_y = false;
+};
+
+std::string tick_text(double v, bool log_y) {
+  char b[32];
+  if (log_y) {
+    std::snprintf(b, sizeof b, "1e%d", int(std::lround(v)));
+  } else {
+    std::snprintf(b, sizeof b, "%.3g", std::abs(v) < 1e-12 ? 0.0 : v);
+  }
+  return b;
+}
+
+// "Nice" tick step for a range.
+double nice_step(double range, int ticks) {
+  const double raw = range / std::max(1, ticks);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * mag >= raw) return m * mag;
+  return 10.0 * mag;
+}
+
+void draw_panel(cv::Mat& img, const cv::Rect& area, const Panel& p, const std::string& xlabel) {
+  const cv::Rect plot(area.x + 70, area.y + 28, area.width - 90, area.height - 70);
+  const cv::Scalar black(0, 0, 0), grid(225, 225, 225);
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  auto ty = [&](double y) { return p.log_y ? (y > 0 ? std::log10(y) : kNaN) : y; };
+  for (const auto& s : p.series)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double y = ty(s.y[i]);
+      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (x1 <= x0) x1 = x0 + 1;
+  if (p.log_y) {
+    y0 = std::floor(y0), y1 = std::ceil(y1);
+    if (y1 <= y0) y1 = y0 + 1;
+  } else {
+    if (!p.log_y && y0 > 0) y0 = 0;
+    if (y1 <= y0) y1 = y0 + 1;
+    y1 += 0.05 * (y1 - y0);
+  }
+  auto X = [&](double x) { return plot.x + (x - x0) / (x1 - x0) * plot.width; };
+  auto Y = [&](double y) { return plot.y + plot.height - (y - y0) / (y1 - y0) * plot.height; };
+  cv::putText(img, p.title, cv::Point(plot.x, area.y + 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
+              cv::LINE_AA);
+  const double xs = nice_step(x1 - x0, 8), ys = p.log_y ? 1.0 : nice_step(y1 - y0, 5);
+  for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-9; x += xs) {
+    cv::line(img, cv::Point(int(X(x)), plot.y), cv::Point(int(X(x)), plot.y + plot.height), grid);
+    cv::putText(img, tick_text(x, false), cv::Point(int(X(x)) - 10, plot.y + plot.height + 16),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1, cv::LINE_AA);
+  }
+  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9; y += ys) {
+    cv::line(img, cv::Point(plot.x, int(Y(y))), cv::Point(plot.x + plot.width, int(Y(y))), grid);
+    cv::putText(img, tick_text(y, p.log_y), cv::Point(area.x + 8, int(Y(y)) + 4),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, plot, black, 1);
+  cv::putText(img, xlabel, cv::Point(plot.x + plot.width / 2 - 20, plot.y + plot.height + 34),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
+  cv::putText(img, p.ylabel, cv::Point(plot.x + 6, plot.y + 14), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  for (const auto& s : p.series) {
+    std::vector<cv::Point> pts;
+    auto flush = [&] {
+      if (pts.size() > 1) cv::polylines(img, pts, false, s.color, 1, cv::LINE_AA);
+      if (pts.size() == 1) cv::circle(img, pts[0], 1, s.color, -1);
+      pts.clear();
+    };
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double y = ty(s.y[i]);
+      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) {
+        flush();
+        continue;
+      }
+      pts.emplace_back(int(std::lround(X(s.x[i]))), int(std::lround(Y(y))));
+    }
+    flush();
+  }
+  // Legend on a white box, over the data.
+  const cv::Rect box(plot.x + plot.width - 186, plot.y + 4, 182, 16 * int(p.series.size()) + 6);
+  cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, box, cv::Scalar(200, 200, 200), 1);
+  int legend_y = plot.y + 14;
+  for (const auto& s : p.series) {
+    const cv::Point l(box.x + 6, legend_y);
+    cv::line(img, l, l + cv::Point(20, 0), s.color, 2, cv::LINE_AA);
+    cv::putText(img, s.name, l + cv::Point(26, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1,
+                cv::LINE_AA);
+    legend_y += 16;
+  }
+}
+
+cv::Mat plot_image(const std::vector<Panel>& panels, const std::string& xlabel) {
+  const int w = 900, h = 300;
+  cv::Mat img(h * int(panels.size()), w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < panels.size(); ++i)
+    draw_panel(img, cv::Rect(0, int(i) * h, w, h), panels[i], xlabel);
+  return img;
+}
+
+const cv::Scalar kColors[] = {cv::Scalar(180, 119, 31),  cv::Scalar(14, 127, 255),
+                              cv::Scalar(44, 160, 44),   cv::Scalar(40, 39, 214),
+                              cv::Scalar(189, 103, 148), cv::Scalar(75, 86, 140)};
+
+// ---- The runs. ----
+
+// Pose of the analytic run at time t (its last pose after it stopped).
+const SimulationSample& analytic_at(const SimulationResult& r, double t, double period) {
+  const long i = std::lround(t / period);
+  return r.samples[std::size_t(std::clamp<long>(i, 0, long(r.samples.size()) - 1))];
+}
+
+double position_mm(const Pose<double>& a, const Pose<double>& b) {
+  return 1000.0 * (a.p - b.p).norm();
+}
+double rotation_deg(const Pose<double>& a, const Pose<double>& b) {
+  return so3_log<double>(Eigen::Matrix3d(a.R.transpose() * b.R)).norm() / kDegToRad;
+}
+
+// A frame with the detections drawn and a zoom on each spot below it.
+cv::Mat annotated_frame(const cv::Mat& image, const std::vector<EpipolarSegment>& segments,
+                        const ImageLoopSample& s) {
+  std::vector<Eigen::Vector2d> truth;
+  for (const auto& t : s.truth)
+    if (t.drawn) truth.push_back(t.pixel);
+  const cv::Mat full = draw_detections(image, segments, s.detection, &truth, 1);
+  const int zoom = 8, half = 9, tile = 2 * half * zoom;  // draw_detections: scale <= 8
+  const int K = int(s.detection.lasers.size());
+  cv::Mat out(full.rows + tile + 24, std::max(full.cols, K * (tile + 8)), CV_8UC3,
+              cv::Scalar(255, 255, 255));
+  full.copyTo(out(cv::Rect(0, 0, full.cols, full.rows)));
+  for (int k = 0; k < K; ++k) {
+    Eigen::Vector2d c;
+    if (s.detection.lasers[k].pixel)
+      c = *s.detection.lasers[k].pixel;
+    else if (std::size_t(k) < s.truth.size() && s.truth[k].drawn)
+      c = s.truth[k].pixel;
+    else
+      continue;
+    const cv::Rect want(int(std::floor(c.x())) - half, int(std::floor(c.y())) - half, 2 * half,
+                        2 * half);
+    const cv::Rect have = want & cv::Rect(0, 0, image.cols, image.rows);
+    if (have.area() <= 0) continue;
+    cv::Mat crop(2 * half, 2 * half, CV_8UC1, cv::Scalar(0));
+    image(have).copyTo(crop(cv::Rect(have.x - want.x, have.y - want.y, have.width, have.height)));
+    // Shift the detection into the crop's frame and draw it zoomed.
+    DetectionResult local;
+    local.lasers.assign(s.detection.lasers.size(), LaserDetection{});
+    local.lasers[k] = s.detection.lasers[k];
+    if (local.lasers[k].pixel) *local.lasers[k].pixel -= Eigen::Vector2d(want.x, want.y);
+    local.lasers[k].blob.reset();
+    std::vector<Eigen::Vector2d> t;
+    if (std::size_t(k) < s.truth.size() && s.truth[k].drawn)
+      t.push_back(s.truth[k].pixel - Eigen::Vector2d(want.x, want.y));
+    std::vector<EpipolarSegment> none(segments.size());
+    const cv::Mat z = draw_detections(crop, none, local, &t, zoom);
+    const int x = k * (tile + 8);
+    z.copyTo(out(cv::Rect(x, full.rows + 20, tile, tile)));
+    std::string label = "spot " + std::to_string(k + 1);
+    if (std::size_t(k) < s.spot_error.size() && std::isfinite(s.spot_error[k]))
+      label += ": " + fixed(s.spot_error[k], 3) + " px";
+    cv::putText(out, label, cv::Point(x + 2, full.rows + 15), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+int run_validate(const ValidateCliOptions& o) {
+  if (o.frames < 0) throw std::invalid_argument("validate: --frames must be >= 0");
+  Scenario scenario = load_scenario_file(o.scenario_file, o.overrides);
+  scenario.simulation.mode = SimulationMode::kDiscrete;
+  const ServoSystem sys = build_servo_system(scenario);
+  if (sys.object_task)
+    throw ServoError("task.features: validate needs laser features (object_points has no spots)");
+  const double T = scenario.simulation.period;
+
+  ImageLoopOptions lo;
+  lo.render.seed = o.seed;
+  lo.render.read_noise = o.noise;
+  lo.render.beam_radius = o.beam_radius;
+  lo.render.supersampling = o.supersampling;
+  lo.tracking = !o.no_tracking;
+  lo.detector.gate = o.gate;
+  validate_detector_options(lo.detector);
+  validate_render_options(lo.render);
+
+  // Frames to draw: K evenly spaced over the longest possible run, plus the last one.
+  const long max_frames =
+      std::min<long>(scenario.simulation.max_steps, std::lround(scenario.simulation.t_final / T)) +
+      1;
+  std::set<long> wanted;
+  for (int i = 0; i < o.frames; ++i)
+    wanted.insert(o.frames == 1 ? 0 : std::lround(double(i) * (max_frames - 1) / (o.frames - 1)));
+  SpotDetector drawer(sys.model_camera, sys.model_sensor, lo.detector);
+  std::vector<std::pair<long, cv::Mat>> drawn;
+  cv::Mat last_image;
+  ImageLoopSample last_sample;
+  lo.on_frame = [&](const ImageLoopSample& s, const cv::Mat& image) {
+    if (wanted.count(s.frame))
+      drawn.emplace_back(s.frame, annotated_frame(image, drawer.segments(), s));
+    if (o.frames > 0) last_image = image.clone(), last_sample = s;
+  };
+
+  const SimulationResult analytic = simulate(sys);
+  const ImageLoopResult image = simulate_image_loop(sys, lo);
+  if (o.frames > 0 && (drawn.empty() || drawn.back().first != last_sample.frame))
+    drawn.emplace_back(last_sample.frame,
+                       annotated_frame(last_image, drawer.segments(), last_sample));
+
+  // validate.csv and the series.
+  const std::size_t K = sys.model_sensor.size();
+  std::ostringstream csv;
+  csv << "frame,t,px,py,pz,rx,ry,rz,ref_px,ref_py,ref_pz,ref_rx,ref_ry,ref_rz,dpos_mm,drot_deg,"
+         "e_norm,ref_e_norm,feature_error_norm";
+  for (std::size_t k = 1; k <= K; ++k)
+    csv << ",status" << k << ",u" << k << ",v" << k << ",true_u" << k << ",true_v" << k << ",err"
+        << k;
+  csv << "\n";
+  std::vector<double> t_axis, dpos, drot, e_img, e_ref;
+  std::vector<std::vector<double>> errs(K);
+  double fe2 = 0.0, max_dpos = 0.0, max_drot = 0.0;
+  long fe_n = 0;
+  std::vector<double> all_errors;
+  for (const ImageLoopSample& s : image.samples) {
+    const SimulationSample& a = analytic_at(analytic, s.t, T);
+    const double dp = position_mm(s.pose, a.pose), dr = rotation_deg(s.pose, a.pose);
+    max_dpos = std::max(max_dpos, dp), max_drot = std::max(max_drot, dr);
+    const double en = s.evaluation.valid ? s.evaluation.e.norm() : kNaN;
+    const double ea = a.evaluation.valid ? a.evaluation.e.norm() : kNaN;
+    double fe = kNaN;
+    if (s.evaluation.valid && s.s_true.size() == s.evaluation.s.size()) {
+      fe = (s.evaluation.s - s.s_true).norm();
+      fe2 += fe * fe, ++fe_n;
+    }
+    const Eigen::Vector3d r = so3_log<double>(s.pose.R) / kDegToRad;
+    const Eigen::Vector3d ra = so3_log<double>(a.pose.R) / kDegToRad;
+    csv << s.frame << ',' << format_number(s.t);
+    for (int i = 0; i < 3; ++i) csv << ',' << format_number(s.pose.p(i));
+    for (int i = 0; i < 3; ++i) csv << ',' << format_number(r(i));
+    for (int i = 0; i < 3; ++i) csv << ',' << format_number(a.pose.p(i));
+    for (int i = 0; i < 3; ++i) csv << ',' << format_number(ra(i));
+    csv << ',' << format_number(dp) << ',' << format_number(dr) << ',' << format_number(en) << ','
+        << format_number(ea) << ',' << format_number(fe);
+    for (std::size_t k = 0; k < K; ++k) {
+      const LaserDetection& d = s.detection.lasers[k];
+      csv << ',' << to_string(d.status);
+      csv << ',' << (d.pixel ? format_number(d.pixel->x()) : "") << ','
+          << (d.pixel ? format_number(d.pixel->y()) : "");
+      const bool has_truth = k < s.truth.size() && s.truth[k].drawn;
+      csv << ',' << (has_truth ? format_number(s.truth[k].pixel.x()) : "") << ','
+          << (has_truth ? format_number(s.truth[k].pixel.y()) : "");
+      const double err = k < s.spot_error.size() ? s.spot_error[k] : kNaN;
+      csv << ',' << (std::isfinite(err) ? format_number(err) : "");
+      errs[k].push_back(d.status == DetectionStatus::kOk ? err : kNaN);
+      if (d.status == DetectionStatus::kOk && std::isfinite(err)) all_errors.push_back(err);
+    }
+    csv << '\n';
+    t_axis.push_back(s.t), dpos.push_back(dp), drot.push_back(dr), e_img.push_back(en);
+    e_ref.push_back(ea);
+  }
+  std::sort(all_errors.begin(), all_errors.end());
+  const double p95 = all_errors.empty()
+                         ? kNaN
+                         : all_errors[std::min(all_errors.size() - 1,
+                                               std::size_t(0.95 * double(all_errors.size())))];
+
+  const Pose<double>& final_image = image.samples.back().pose;
+  const Pose<double>& final_ref = analytic.samples.back().pose;
+  const double final_dpos = position_mm(final_image, final_ref);
+  const double final_drot = rotation_deg(final_image, final_ref);
+
+  auto run_json = [&](const SimulationSummary& s) {
+    json j;
+    j["converged"] = s.converged;
+    j["reason"] = s.reason;
+    j["detail"] = s.detail;
+    j["t_final"] = json_number(s.t_final);
+    j["periods"] = s.steps;
+    j["final_error_norm"] = json_number(s.final_error_norm);
+    j["final_position"] = s.final_position ? json_vector(*s.final_position) : json(nullptr);
+    j["final_rotation_deg"] =
+        s.final_rotation_deg ? json_vector(*s.final_rotation_deg) : json(nullptr);
+    j["final_tilt_deg"] = json_number(s.final_tilt_deg);
+    j["final_depth"] = json_number(s.final_depth);
+    return j;
+  };
+  json summary;
+  summary["scenario"] = scenario.name;
+  summary["feature_set"] = slvs::to_string(scenario.task.features);
+  summary["period"] = T;
+  summary["frames"] = image.frames;
+  summary["image_loop"] = run_json(image.summary);
+  summary["analytic_loop"] = run_json(analytic.summary);
+  summary["final_difference"] = {{"position_mm", json_number(final_dpos)},
+                                 {"rotation_deg", json_number(final_drot)}};
+  summary["max_difference"] = {{"position_mm", json_number(max_dpos)},
+                               {"rotation_deg", json_number(max_drot)}};
+  summary["spot_error_px"] = {{"rms", json_number(image.spot_error_rms)},
+                              {"p95", json_number(p95)},
+                              {"max", json_number(image.spot_error_max)},
+                              {"count", image.spot_errors}};
+  summary["feature_error_rms"] = json_number(fe_n ? std::sqrt(fe2 / double(fe_n)) : kNaN);
+  summary["wrong_associations"] = image.wrong_associations;
+  summary["options"] = {{"seed", o.seed},
+                        {"read_noise", o.noise},
+                        {"electrons_per_grey", lo.render.electrons_per_grey},
+                        {"beam_radius", o.beam_radius},
+                        {"supersampling", o.supersampling},
+                        {"tracking", lo.tracking},
+                        {"centroid", "gaussian_fit"},
+                        {"gate_px", lo.detector.gate}};
+
+  // Plots.
+  std::vector<Panel> spot_panels(1);
+  spot_panels[0].title = "Spot error |detected - true| (ok detections)";
+  spot_panels[0].ylabel = "px";
+  for (std::size_t k = 0; k < K; ++k)
+    spot_panels[0].series.push_back(
+        {"spot " + std::to_string(k + 1), t_axis, errs[k], kColors[k % 6]});
+  std::vector<Panel> diff_panels(2);
+  diff_panels[0].title = "Image loop vs analytic loop: position difference";
+  diff_panels[0].ylabel = "mm";
+  diff_panels[0].series.push_back({"|p_image - p_analytic|", t_axis, dpos, kColors[0]});
+  diff_panels[1].title = "Image loop vs analytic loop: rotation difference";
+  diff_panels[1].ylabel = "deg";
+  diff_panels[1].series.push_back({"angle(R_a' R_i)", t_axis, drot, kColors[1]});
+  std::vector<Panel> e_panels(1);
+  e_panels[0].title = "Task error |s - s*|";
+  e_panels[0].log_y = true;
+  e_panels[0].series.push_back({"image loop", t_axis, e_img, kColors[0]});
+  e_panels[0].series.push_back({"analytic loop", t_axis, e_ref, kColors[1]});
+
+  std::vector<std::string> files{"validate.csv",
+                                 "summary.json",
+                                 "scenario.toml",
+                                 "spot_error.png",
+                                 "trajectory_difference.png",
+                                 "error_norm.png"};
+  StagedDirectory staged(o.out);
+  write_file_atomic(staged.file("validate.csv"), csv.str());
+  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
+  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(scenario));
+  write_file_atomic(staged.file("spot_error.png"), png_bytes(plot_image(spot_panels, "t (s)")));
+  write_file_atomic(staged.file("trajectory_difference.png"),
+                    png_bytes(plot_image(diff_panels, "t (s)")));
+  write_file_atomic(staged.file("error_norm.png"), png_bytes(plot_image(e_panels, "t (s)")));
+  for (const auto& [frame, img] : drawn) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05ld.png", frame);
+    write_file_atomic(staged.file(name), png_bytes(img));
+    files.push_back(name);
+  }
+  staged.commit();
+
+  std::string shown = o.out;
+  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
+  std::cout << "scenario '" << scenario.name << "': " << slvs::to_string(scenario.task.features)
+            << " features, discrete period " << T << " s, " << image.frames << " frames\n";
+  std::cout << "  image loop:    " << image.summary.reason
+            << (image.summary.detail.empty() ? "" : " (" + image.summary.detail + ")") << ", t "
+            << fixed(image.summary.t_final, 2) << " s, final |e| "
+            << fixed(image.summary.final_error_norm, 6) << "\n";
+  std::cout << "  analytic loop: " << analytic.summary.reason << ", t "
+            << fixed(analytic.summary.t_final, 2) << " s, final |e| "
+            << fixed(analytic.summary.final_error_norm, 6) << "\n";
+  std::cout << "  final pose difference: " << fixed(final_dpos, 4) << " mm, "
+            << fixed(final_drot, 5) << " deg (max over the run " << fixed(max_dpos, 3) << " mm, "
+            << fixed(max_drot, 4) << " deg)\n";
+  std::cout << "  spot error: rms " << fixed(image.spot_error_rms, 4) << " px, p95 "
+            << fixed(p95, 4) << " px, max " << fixed(image.spot_error_max, 4) << " px over "
+            << image.spot_errors << " detections; wrong associations " << image.wrong_associations
+            << "\n";
+  std::cout << "  wall-clock time per frame: render " << fixed(image.render_ms, 2) << " ms, detect "
+            << fixed(image.detect_ms, 3) << " ms\n";
+  std::cout << "  outputs: " << shown << "/ (";
+  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
+  std::cout << ")" << std::endl;
+  return 0;
+}
+
+const CommandRegistration kValidate("validate", [](CLI::App& app) {
+  auto o = std::make_shared<ValidateCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "validate",
+      "Run the closed loop on rendered images beside the analytic discrete loop and compare them "
+      "(validate.csv, summary.json, plots, annotated frames)");
+  sub->add_option("--scenario", o->scenario_file, "Scenario file (TOML)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("--out", o->out, "Output directory (replaced on success)")
+      ->type_name("DIR")
+      ->default_str("results/validate");
+  add_set_option(*sub, o->overrides);
+  sub->add_option("--frames", o->frames, "Annotated frames to write (evenly spaced, and the last)")
+      ->default_str("4");
+  sub->add_option("--seed", o->seed, "Noise seed")->default_str("1");
+  sub->add_option("--noise", o->noise, "Read noise, grey levels (standard deviation)")
+      ->default_str("2");
+  sub->add_option("--beam-radius", o->beam_radius, "Laser 1/e^2 beam radius, m")
+      ->default_str("0.0015");
+  sub->add_option("--supersampling", o->supersampling, "Rays per pixel along each axis")
+      ->default_str("2");
+  sub->add_option("--gate", o->gate,
+                  "Detector: maximum distance of a spot to its laser's epipolar segment, px (widen "
+                  "it for a misaligned sensor)")
+      ->default_str("20");
+  sub->add_flag("--no-tracking", o->no_tracking, "Detect every frame without tracking windows");
+  return RegisteredCommand{sub, [o] { return run_validate(*o); }};
+});
+
+}  // namespace
+}  // namespace slvs::cli

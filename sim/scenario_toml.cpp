@@ -1087,7 +1087,43 @@ NumberSlot resolve_number(Scenario& s, std::string_view key_text) {
 
 }  // namespace
 
+namespace {
+// "a+b+c" -> {"a", "b", "c"} (linked keys); a plain key -> {key}.
+std::vector<std::string_view> linked_keys(std::string_view key) {
+  std::vector<std::string_view> keys;
+  for (;;) {
+    const auto plus = key.find('+');
+    keys.push_back(key.substr(0, plus));
+    if (plus == std::string_view::npos) break;
+    key.remove_prefix(plus + 1);
+  }
+  return keys;
+}
+double single_scenario_number(const Scenario& s, std::string_view key);
+Scenario with_single_scenario_number(const Scenario& s, std::string_view key, double value);
+}  // namespace
+
 double scenario_number(const Scenario& s, std::string_view key) {
+  const std::vector<std::string_view> keys = linked_keys(key);
+  const double first = single_scenario_number(s, keys.front());
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    const double other = single_scenario_number(s, keys[i]);
+    if (other != first)
+      fail(std::string(key), "linked keys differ in the scenario (" + std::string(keys.front()) +
+                                 " = " + format_number(first) + ", " + std::string(keys[i]) +
+                                 " = " + format_number(other) + ")");
+  }
+  return first;
+}
+
+Scenario with_scenario_number(const Scenario& s, std::string_view key, double value) {
+  Scenario out = s;
+  for (std::string_view k : linked_keys(key)) out = with_single_scenario_number(out, k, value);
+  return out;
+}
+
+namespace {
+double single_scenario_number(const Scenario& s, std::string_view key) {
   // resolve_number only takes addresses; nothing is written through them here.
   const NumberSlot slot = resolve_number(const_cast<Scenario&>(s), key);
   if (slot.real != nullptr) return *slot.real;
@@ -1099,7 +1135,7 @@ double scenario_number(const Scenario& s, std::string_view key) {
   return *slot.depth.value;
 }
 
-Scenario with_scenario_number(const Scenario& s, std::string_view key, double value) {
+Scenario with_single_scenario_number(const Scenario& s, std::string_view key, double value) {
   Scenario out = s;
   const NumberSlot slot = resolve_number(out, key);
   auto integral = [&](double lo, double hi) {
@@ -1124,5 +1160,6 @@ Scenario with_scenario_number(const Scenario& s, std::string_view key, double va
   validate_scenario(out);
   return out;
 }
+}  // namespace
 
 }  // namespace slvs

@@ -60,13 +60,16 @@ void validate_scenario(Scenario& s);
 // Numeric value of a key (dotted path with array element syntax as above), e.g.
 // "task.desired_depth", "errors.sensor_rotation_deg[1]", "surface.Q[0][1]",
 // "sensor.laser[2].origin[0]", "task.point[3].position[2]", "camera.width",
-// "simulation.max_steps", "task.depth" (only when depth is a number). Throws ScenarioError for
-// unknown, non-numeric or unset keys, and for indices out of range.
+// "simulation.max_steps", "task.depth" (only when depth is a number). Linked keys "K1+K2+..."
+// name several keys that take one value (e.g. "errors.fx_scale+errors.fy_scale", a focal scale):
+// their common value (an error when they differ). Throws ScenarioError for unknown, non-numeric
+// or unset keys, and for indices out of range.
 double scenario_number(const Scenario& s, std::string_view key);
 
 // Copy of s with the key set to value, re-validated (so a direction element set here is followed
 // by a normalisation of the whole vector; setting "task.depth" selects DepthChoice::kConstant;
-// integer keys need an integral value). Throws ScenarioError. Used by parameter sweeps.
+// integer keys need an integral value; linked keys "K1+K2" are all set). Throws ScenarioError.
+// Used by parameter sweeps.
 Scenario with_scenario_number(const Scenario& s, std::string_view key, double value);
 
 // Names of the remaining scenario enums (FeatureSetKind and SurfaceType are in scenario.hpp), as

@@ -3,6 +3,7 @@
 #include <slvs/sim/closed_loop.hpp>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -165,7 +166,7 @@ void close_loop(const ServoSystem& sys, const MatX6<double>& L_current, Evaluati
 // Truth at a configuration: spots, pixels, statuses, validity margin, axis tilt and depth, and
 // (when every spot is visible) the true L of the features measured from those pixels.
 Evaluation laser_truth(const ServoSystem& sys, const Surface<double>& surface_c,
-                       LaserMeasurement<double>& m) {
+                       LaserMeasurement<double>& m, ImageBorder border = ImageBorder::kHard) {
   Evaluation ev;
   m = measure_spots(sys.true_sensor, sys.true_camera, sys.model_camera, surface_c);
   ev.validity_margin = std::numeric_limits<double>::infinity();
@@ -188,7 +189,11 @@ Evaluation laser_truth(const ServoSystem& sys, const Surface<double>& surface_c,
   if (!m.all_visible) {
     ev.invalid_reason = lost_reason(m.first_lost, m.spots[m.first_lost].status, "spot");
     ev.validity_margin = std::min(ev.validity_margin, 0.0);
-    return ev;
+    const bool only_outside_image =
+        std::all_of(m.spots.begin(), m.spots.end(), [](const Spot<double>& sp) {
+          return sp.status == SpotStatus::kVisible || sp.status == SpotStatus::kOutsideImage;
+        });
+    if (border == ImageBorder::kHard || !only_outside_image) return ev;
   }
   ev.valid = true;
   ev.L = true_interaction(sys.features, sys.true_sensor, sys.true_camera, sys.model_camera, m);
@@ -205,9 +210,10 @@ void control_from_measured(const ServoSystem& sys, const ImagePoints<double>& me
              ev);
 }
 
-Evaluation evaluate_laser(const ServoSystem& sys, const Surface<double>& surface_c) {
+Evaluation evaluate_laser(const ServoSystem& sys, const Surface<double>& surface_c,
+                          ImageBorder border) {
   LaserMeasurement<double> m;
-  Evaluation ev = laser_truth(sys, surface_c, m);
+  Evaluation ev = laser_truth(sys, surface_c, m, border);
   if (ev.valid) control_from_measured(sys, m.measured, ev);
   return ev;
 }
@@ -255,16 +261,17 @@ PlaneDepth<double> plane_in_camera(const ServoSystem& sys, const Pose<double>& p
   return plane_depth_form(plane->pulled_back(pose));
 }
 
-Evaluation evaluate_plane(const ServoSystem& sys, const PlaneDepth<double>& plane) {
+Evaluation evaluate_plane(const ServoSystem& sys, const PlaneDepth<double>& plane,
+                          ImageBorder border) {
   if (sys.object_task)
     throw ServoError("task.features: the reduced planar model needs laser features");
   if (!sys.surface_is_plane)
     throw ServoError("surface.type: the reduced planar model needs a plane");
-  return evaluate_laser(sys, Surface<double>(plane_normal_form(plane)));
+  return evaluate_laser(sys, Surface<double>(plane_normal_form(plane)), border);
 }
 
-Evaluation evaluate_pose(const ServoSystem& sys, const Pose<double>& pose) {
-  if (!sys.object_task) return evaluate_laser(sys, pulled_back(sys.surface_world, pose));
+Evaluation evaluate_pose(const ServoSystem& sys, const Pose<double>& pose, ImageBorder border) {
+  if (!sys.object_task) return evaluate_laser(sys, pulled_back(sys.surface_world, pose), border);
   Evaluation ev;
   const ObjectView view = view_object(sys.object_points_world, pose, sys.true_camera);
   ev.pixels = view.pixels;

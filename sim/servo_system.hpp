@@ -69,15 +69,27 @@ struct Evaluation {
   double depth = 0.0;              // along the optical axis to the surface (NaN if it misses)
 };
 
+// What a spot just past the image border means for an evaluation.
+//   kHard      it is lost: valid = false, no control (what the robot would see).
+//   kExtended  laser tasks only: when every lost spot is merely outside the image, the control
+//              is still computed from its (geometrically continued) pixel and valid = true,
+//              while validity_margin < 0 and invalid_reason say it is out. An integrator's
+//              right-hand side uses it, so that a step slightly past the border is defined and
+//              the spot-lost event (margin = 0) is located by the root finder instead of the
+//              step failing.
+enum class ImageBorder { kHard, kExtended };
+
 // Full pose (world-from-camera).
-Evaluation evaluate_pose(const ServoSystem& system, const Pose<double>& pose);
+Evaluation evaluate_pose(const ServoSystem& system, const Pose<double>& pose,
+                         ImageBorder border = ImageBorder::kHard);
 // Laser tasks, measured pixels given (e.g. detected in an image): s, e, L_hat and the control come
 // from `pixels` (one per laser, in laser order); the truth fields (statuses, validity, true L,
 // tilt, depth) from the true spots on the surface (camera frame); `pixels` holds the given ones.
 Evaluation evaluate_from_pixels(const ServoSystem& system, const std::vector<Eigen::Vector2d>& pixels,
                                 const Surface<double>& surface_in_camera);
 // Reduced planar model: the true plane in the camera frame (laser tasks, planar surface only).
-Evaluation evaluate_plane(const ServoSystem& system, const PlaneDepth<double>& plane);
+Evaluation evaluate_plane(const ServoSystem& system, const PlaneDepth<double>& plane,
+                          ImageBorder border = ImageBorder::kHard);
 
 // The true plane in the camera frame at a pose (planar surface only).
 PlaneDepth<double> plane_in_camera(const ServoSystem& system, const Pose<double>& pose);

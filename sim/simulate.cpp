@@ -13,7 +13,8 @@ class Plant {
  public:
   virtual ~Plant() = default;
   virtual int dimension() const = 0;
-  virtual Evaluation evaluate(const Eigen::VectorXd& x) const = 0;
+  virtual Evaluation evaluate(const Eigen::VectorXd& x,
+                              ImageBorder border = ImageBorder::kHard) const = 0;
   virtual Eigen::VectorXd derivative(const Eigen::VectorXd& x, const Vec6<double>& v) const = 0;
   virtual Eigen::VectorXd step(const Eigen::VectorXd& x, const Vec6<double>& v, double T) const = 0;
   virtual void fill(SimulationSample& sample, const Eigen::VectorXd& x) const = 0;
@@ -35,8 +36,8 @@ class FullPosePlant final : public Plant {
     return {rotation_from_quaternion<double>(x(3), x(4), x(5), x(6)), x.head<3>()};
   }
 
-  Evaluation evaluate(const Eigen::VectorXd& x) const override {
-    return evaluate_pose(sys_, pose(x));
+  Evaluation evaluate(const Eigen::VectorXd& x, ImageBorder border) const override {
+    return evaluate_pose(sys_, pose(x), border);
   }
 
   Eigen::VectorXd derivative(const Eigen::VectorXd& x, const Vec6<double>& v) const override {
@@ -71,8 +72,8 @@ class PlanarPlant final : public Plant {
   int dimension() const override { return 3; }
   static PlaneDepth<double> plane(const Eigen::VectorXd& x) { return {x(0), x(1), x(2)}; }
 
-  Evaluation evaluate(const Eigen::VectorXd& x) const override {
-    return evaluate_plane(sys_, plane(x));
+  Evaluation evaluate(const Eigen::VectorXd& x, ImageBorder border) const override {
+    return evaluate_plane(sys_, plane(x), border);
   }
 
   Eigen::VectorXd derivative(const Eigen::VectorXd& x, const Vec6<double>& v) const override {
@@ -191,14 +192,16 @@ SimulationResult run_continuous(const ServoSystem& sys, const Plant& plant, Eige
       return result;
     }
   }
+  // The right-hand side and the events see spots past the image border (ImageBorder::kExtended):
+  // a trial step just past it stays defined, and the spot-lost root is located exactly.
   auto rhs = [&](double, const Eigen::VectorXd& state, Eigen::VectorXd& dx) {
-    const Evaluation ev = plant.evaluate(state);
+    const Evaluation ev = plant.evaluate(state, ImageBorder::kExtended);
     if (!ev.valid || !ev.v_applied.allFinite()) return 1;
     dx = plant.derivative(state, ev.v_applied);
     return dx.allFinite() ? 0 : 1;
   };
   auto roots = [&](double, const Eigen::VectorXd& state, Eigen::VectorXd& g) {
-    const Evaluation ev = plant.evaluate(state);
+    const Evaluation ev = plant.evaluate(state, ImageBorder::kExtended);
     g(1) = ev.validity_margin;
     if (ev.valid) {
       g(0) = ev.e.norm() - cfg.tolerance;

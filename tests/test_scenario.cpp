@@ -832,6 +832,19 @@ TEST(ScenarioNumber, WithNumber) {
   EXPECT_EQ(t.task.desired_rotation_deg->x(), 7.0);
 }
 
+TEST(ScenarioNumber, LinkedKeysTakeOneValue) {
+  const Scenario s = parse_scenario(default_scenario_toml());
+  const Scenario t = with_scenario_number(s, "errors.fx_scale+errors.fy_scale", 1.2);
+  EXPECT_EQ(t.errors.fx_scale, 1.2);
+  EXPECT_EQ(t.errors.fy_scale, 1.2);
+  EXPECT_EQ(scenario_number(t, "errors.fx_scale+errors.fy_scale"), 1.2);
+  const Scenario u = with_scenario_number(s, "errors.fx_scale", 1.1);
+  EXPECT_TRUE(throws_error([&] { scenario_number(u, "errors.fx_scale+errors.fy_scale"); },
+                           "errors.fx_scale+errors.fy_scale: linked keys differ"));
+  EXPECT_TRUE(throws_error([&] { with_scenario_number(s, "errors.fx_scale+errors.nope", 1.0); },
+                           "errors.nope: "));
+}
+
 TEST(ScenarioNumber, WithNumberRevalidates) {
   const Scenario s = parse_scenario(default_scenario_toml());
   auto fails = [&](const std::string& key, double value, const std::string& prefix) {

@@ -60,18 +60,26 @@ bool planar_newton(const ServoSystem& sys, Eigen::Vector3d x, const EquilibriumO
     // Backtracking on |f| keeps the iterate where the spots are valid.
     double t = 1.0;
     Eigen::Vector3d next = x + step;
-    for (int k = 0; k < 30; ++k, t *= 0.5, next = x + t * step) {
+    bool accepted = false;
+    for (int k = 0; k < 30 && !accepted; ++k) {
+      if (k > 0) t *= 0.5, next = x + t * step;
       if (!evaluate_plane(sys, {next(0), next(1), next(2)}).valid) continue;
       Eigen::Matrix3d Jn;
       const Eigen::Vector3d fn = planar_rate_and_jacobian(sys, next, Jn);
-      if (fn.allFinite() && fn.norm() < (1.0 - 1e-4 * t) * f.norm() + 1e-300) break;
+      accepted = fn.allFinite() && fn.norm() < (1.0 - 1e-4 * t) * f.norm() + 1e-300;
     }
     r.iterations = it + 1;
-    const bool small_step = (next - x).norm() < opt.tolerance * std::max(1.0, x.norm());
+    // A failed line search is not convergence (it is where Newton drifts, e.g. towards a plane
+    // at infinity): stop. A root needs a small screw, or a small full Newton step at a nearly
+    // vanishing screw (the screw's rounding floor).
+    if (!accepted) return false;
+    const bool small_step =
+        t == 1.0 && (next - x).norm() < opt.tolerance * std::max(1.0, x.norm());
     x = next;
     const Evaluation ev = evaluate_plane(sys, {x(0), x(1), x(2)});
     if (!ev.valid) return false;
-    if (small_step || controlled(sys, ev.v_command).norm() < opt.tolerance) {
+    const double screw = controlled(sys, ev.v_command).norm();
+    if (screw < opt.tolerance || (small_step && screw < 1e3 * opt.tolerance)) {
       r.plane = {x(0), x(1), x(2)};
       r.method = "planar_newton";
       describe(sys, ev, opt, r);
@@ -112,18 +120,28 @@ bool pose_newton(const ServoSystem& sys, const Pose<double>& start, const Equili
     const Eigen::VectorXd step = cod.solve(-f);
     double t = 1.0;
     Pose<double> next = pose * se3_exp<double>(embed(sys, step));
+    bool accepted = false;
     for (int b = 0; b < 30; ++b) {
       bool ok_n = false;
       const Eigen::VectorXd fn = screw(next, ok_n);
-      if (ok_n && fn.norm() < (1.0 - 1e-4 * t) * f.norm() + 1e-300) break;
+      if (ok_n && fn.norm() < (1.0 - 1e-4 * t) * f.norm() + 1e-300) {
+        accepted = true;
+        break;
+      }
       t *= 0.5;
       next = pose * se3_exp<double>(embed(sys, Eigen::VectorXd(t * step)));
     }
     r.iterations = it + 1;
-    pose = next;
+    // As in planar_newton: a failed line search stops, unless the screw is already at its
+    // floor (higher here: the Jacobian is by finite differences), where the pose is the root.
+    const bool at_floor = f.norm() < 1e3 * opt.tolerance;
+    if (!accepted && !at_floor) return false;
+    if (accepted) pose = next;
+    const bool small_step = accepted && t == 1.0 && step.norm() < opt.tolerance;
     const Evaluation ev = evaluate_pose(sys, pose);
     if (!ev.valid) return false;
-    if (t * step.norm() < opt.tolerance || controlled(sys, ev.v_command).norm() < opt.tolerance) {
+    const double screw_norm = controlled(sys, ev.v_command).norm();
+    if (screw_norm < opt.tolerance || ((small_step || !accepted) && at_floor)) {
       r.pose = pose;
       r.method = "pose_newton";
       describe(sys, ev, opt, r);

@@ -233,5 +233,23 @@ TEST(CurvedEquilibria, SphereCancelsOnAContinuumOfPoses) {
   }
 }
 
+// Points set, s* from the model, a 3 deg cross rotation and a 2 cm offset: the loop loses a spot
+// and Newton drifts towards a plane at infinity (the screw decays like 1/depth there). A failed
+// line search must not be reported as a root: either no equilibrium, or a genuine one.
+TEST(Equilibrium, DriftTowardsInfinityIsNotARoot) {
+  for (const double rotation : {3.0, 3.5}) {
+    Scenario s = base();
+    s.task.features = FeatureSetKind::kPoints;
+    s.task.desired = DesiredSource::kModel;
+    s.errors.sensor_rotation_deg = Eigen::Vector3d(0.0, rotation, 0.0);
+    s.errors.sensor_translation = Eigen::Vector3d(0.02, 0.0, 0.0);
+    const ServoSystem sys = build_servo_system(s);
+    const EquilibriumResult eq = find_equilibrium(sys);
+    if (!eq.found) continue;
+    EXPECT_LT(eq.screw_norm, 1e-8) << rotation;
+    EXPECT_LT(eq.depth, 10.0) << rotation;
+  }
+}
+
 }  // namespace
 }  // namespace slvs

@@ -172,15 +172,17 @@ Pose<double> pose_seeing_plane(const ServoSystem& sys, const PlaneDepth<double>&
   return pose;
 }
 
-EquilibriumResult find_equilibrium(const ServoSystem& sys, const EquilibriumOptions& opt) {
+namespace {
+
+EquilibriumResult newton_from(const ServoSystem& sys, const SimulationSummary* simulated,
+                              const EquilibriumOptions& opt) {
   EquilibriumResult r;
   r.kind = "not_found";
   const bool planar = sys.surface_is_plane && !sys.object_task;
   std::vector<Pose<double>> starts;
-  if (opt.start_from_simulation) {
+  if (simulated != nullptr) {
     // Where the loop actually goes (full pose: it also gives a start pose for planar Newton).
-    const SimulationResult sim = simulate(sys, {PlantKind::kFullPose, false});
-    const SimulationSummary& end = sim.summary;
+    const SimulationSummary& end = *simulated;
     if ((end.reason == "converged" || end.reason == "time_limit") && end.final_position &&
         end.final_rotation_deg)
       starts.push_back(
@@ -197,6 +199,19 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const EquilibriumOpti
   }
   r.detail = "Newton did not converge from the simulated end pose nor from the desired pose";
   return r;
+}
+
+}  // namespace
+
+EquilibriumResult find_equilibrium(const ServoSystem& sys, const EquilibriumOptions& opt) {
+  if (!opt.start_from_simulation) return newton_from(sys, nullptr, opt);
+  const SimulationSummary end = simulate(sys, {PlantKind::kFullPose, false}).summary;
+  return newton_from(sys, &end, opt);
+}
+
+EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSummary& simulated,
+                                   const EquilibriumOptions& opt) {
+  return newton_from(sys, opt.start_from_simulation ? &simulated : nullptr, opt);
 }
 
 }  // namespace slvs

@@ -21,6 +21,7 @@
 #include <string>
 
 #include <slvs/sim/servo_system.hpp>
+#include <slvs/sim/simulate.hpp>
 
 namespace slvs {
 
@@ -49,6 +50,12 @@ struct EquilibriumResult {
 };
 
 EquilibriumResult find_equilibrium(const ServoSystem& system,
+                                   const EquilibriumOptions& options = {});
+
+// The same, with the full-pose simulation from the initial pose already run (its summary):
+// Newton starts from its end pose when options.start_from_simulation (a sweep simulates each
+// point anyway, so the loop is not simulated twice).
+EquilibriumResult find_equilibrium(const ServoSystem& system, const SimulationSummary& simulated,
                                    const EquilibriumOptions& options = {});
 
 // A camera pose that sees the world plane of `system` as `plane` in its own frame (the

@@ -5,3 +5,6 @@ set_target_properties(slvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_
 install(TARGETS slvs)
 include(${PROJECT_SOURCE_DIR}/cmake/SlvsEmbedText.cmake)
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/plot_trajectory.py slvs::cli::plot_script)
+slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/sweep_plot.py slvs::cli::sweep_plot_script)
+slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/basin_plot.py slvs::cli::basin_plot_script)
+slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/certify_plot.py slvs::cli::certify_plot_script)

@@ -1,0 +1,272 @@
+#include <slvs/analysis/basin.hpp>
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/sim/trajectory_io.hpp>
+
+namespace slvs {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string range_text(const ParamRange& r) {
+  std::string s = r.key;
+  s += '=';
+  s += format_number(r.lo);
+  s += ':';
+  s += format_number(r.hi);
+  s += ':';
+  s += std::to_string(r.count);
+  return s;
+}
+
+void check_range(const ParamRange& r, const std::string& option) {
+  const std::string context = option + " '" + range_text(r) + "'";
+  if (!std::isfinite(r.lo) || !std::isfinite(r.hi) || r.lo > r.hi)
+    throw AnalysisError(context + ": needs finite LO <= HI");
+  if (r.count < 1) throw AnalysisError(context + ": needs N >= 1 (KEY=LO:HI:N)");
+}
+
+}  // namespace
+
+PlantKind basin_plant(const ServoSystem& sys, bool full_pose) {
+  return !full_pose && sys.surface_is_plane && !sys.object_task ? PlantKind::kPlanar
+                                                                : PlantKind::kFullPose;
+}
+
+Eigen::Vector3d desired_axis_point(const ServoSystem& sys) {
+  double tilt = 0.0, depth = 0.0;
+  axis_tilt_and_depth(pulled_back(sys.surface_world, sys.desired_pose), tilt, depth);
+  if (!std::isfinite(depth))
+    throw ServoError("basin: the desired pose's optical axis misses the surface");
+  return sys.desired_pose.p + depth * sys.desired_pose.R.col(2);
+}
+
+Pose<double> basin_start_pose(const ServoSystem& sys, double tilt_x_deg, double tilt_y_deg,
+                              double depth) {
+  const Eigen::Vector3d P = desired_axis_point(sys);
+  Pose<double> pose;
+  pose.R = sys.desired_pose.R * so3_exp<double>(Eigen::Vector3d(tilt_x_deg * kDegToRad, 0.0, 0.0)) *
+           so3_exp<double>(Eigen::Vector3d(0.0, tilt_y_deg * kDegToRad, 0.0));
+  pose.p = P - depth * pose.R.col(2);
+  return pose;
+}
+
+std::string basin_class(const ServoSystem& sys, const SimulationResult& sim,
+                        const BasinOptions& options, double& speed) {
+  const SimulationSummary& s = sim.summary;
+  speed = kNaN;
+  double gain = kNaN, margin = kNaN;
+  if (!sim.samples.empty()) {
+    const Evaluation& ev = sim.samples.back().evaluation;
+    margin = ev.validity_margin;
+    if (ev.valid) {
+      speed = ev.v_applied.norm();
+      gain = ev.gain;
+    }
+  }
+  if (s.reason == "converged") return "converged";
+  if (s.reason == "spot_lost") return "spot_lost";
+  if (s.reason == "integration_failure" && margin < options.boundary_margin) return "spot_lost";
+  if (s.reason != "time_limit") return "diverged";  // diverged, integration_failure, lhat_singular
+  const double e = s.final_error_norm;
+  if (!std::isfinite(e) || !std::isfinite(speed)) return "diverged";
+  if (e > sys.scenario.simulation.tolerance && speed <= options.stall_ratio * gain * e)
+    return "stalled";
+  return "time_limit";
+}
+
+BasinSetup prepare_basin(const Scenario& base, const BasinOptions& o) {
+  check_range(o.tilt_x, "--grid");
+  check_range(o.tilt_y, "--grid");
+  if (o.depth) {
+    check_range(*o.depth, "--grid");
+    if (o.depth->lo <= 0)
+      throw AnalysisError("--grid '" + range_text(*o.depth) + "': depth must be > 0");
+  }
+  if (!(o.stall_ratio >= 0) || !std::isfinite(o.stall_ratio))
+    throw AnalysisError("basin: stall ratio must be a finite number >= 0");
+  if (!(o.boundary_margin >= 0) || !std::isfinite(o.boundary_margin))
+    throw AnalysisError("basin: boundary margin must be a finite number >= 0");
+  std::set<std::string> seen;
+  for (const ParamRange& r : o.params) {
+    const std::string context = "--param '" + range_text(r) + "'";
+    check_range(r, "--param");
+    if (!seen.insert(r.key).second) throw AnalysisError(context + ": key given twice");
+    try {
+      (void)scenario_number(base, r.key);
+    } catch (const ScenarioError& e) {
+      throw AnalysisError(context + ": not a numeric scenario key (" + e.what() + ")");
+    }
+  }
+
+  BasinSetup setup;
+  setup.base = base;
+  setup.system.emplace(build_servo_system(base));
+  const ServoSystem& sys = *setup.system;
+  (void)desired_axis_point(sys);
+  double tilt = 0.0;
+  const Pose<double> start = pose_from_position_rotation_deg<double>(
+      base.task.initial_position, base.task.initial_rotation_deg);
+  axis_tilt_and_depth(pulled_back(sys.surface_world, start), tilt, setup.initial_depth);
+  if (!o.depth && !(setup.initial_depth > 0))
+    throw ServoError("basin: the initial optical axis misses the surface; give --grid depth=...");
+  setup.plant = basin_plant(sys, o.full_pose);
+  setup.axes = o.params;
+  setup.axes.push_back(
+      o.depth.value_or(ParamRange{"depth", setup.initial_depth, setup.initial_depth, 1}));
+  setup.axes.push_back(o.tilt_x);
+  setup.axes.push_back(o.tilt_y);
+  (void)basin_size(setup);
+  return setup;
+}
+
+std::size_t basin_size(const BasinSetup& setup) {
+  std::vector<int> counts;
+  for (const ParamRange& r : setup.axes) counts.push_back(r.count);
+  return grid_size(counts);
+}
+
+BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& o, std::size_t index) {
+  BasinPoint p;
+  p.index = index;
+  std::vector<int> counts;
+  for (const ParamRange& r : setup.axes) counts.push_back(r.count);
+  const std::vector<int> k = grid_indices(counts, index);
+  const std::size_t n = o.params.size();
+  for (std::size_t a = 0; a < n; ++a) p.values.push_back(grid_value(setup.axes[a], k[a]));
+  p.depth = grid_value(setup.axes[n], k[n]);
+  p.tilt_x_deg = grid_value(setup.axes[n + 1], k[n + 1]);
+  p.tilt_y_deg = grid_value(setup.axes[n + 2], k[n + 2]);
+  p.t_final = p.final_error_norm = p.final_speed = p.final_tilt_deg = p.final_depth = kNaN;
+
+  std::optional<ServoSystem> own;
+  if (n > 0) {
+    try {
+      Scenario s = setup.base;
+      for (std::size_t a = 0; a < n; ++a) s = with_scenario_number(s, o.params[a].key, p.values[a]);
+      own.emplace(build_servo_system(s));
+    } catch (const std::exception& e) {
+      p.cls = "invalid";
+      p.detail = e.what();
+      return p;
+    }
+  }
+  const ServoSystem& sys = own ? *own : *setup.system;
+  try {
+    const Pose<double> start = basin_start_pose(sys, p.tilt_x_deg, p.tilt_y_deg, p.depth);
+    SimulationOptions so;
+    so.plant = basin_plant(sys, o.full_pose);
+    so.record_samples = true;  // the last sample gives the final speed and gain
+    const SimulationResult sim = simulate(sys, so, start);
+    p.cls = basin_class(sys, sim, o, p.final_speed);
+    const SimulationSummary& s = sim.summary;
+    p.reason = s.reason;
+    p.detail = s.detail;
+    p.t_final = s.t_final;
+    p.final_error_norm = s.final_error_norm;
+    p.final_tilt_deg = s.final_tilt_deg;
+    p.final_depth = s.final_depth;
+    p.steps = s.steps;
+  } catch (const std::exception& e) {
+    p.cls = "invalid";
+    p.detail = e.what();
+  }
+  return p;
+}
+
+std::vector<std::string> basin_columns(const BasinOptions& o) {
+  std::vector<std::string> c{"index", "tilt_x_deg", "tilt_y_deg", "depth"};
+  for (const ParamRange& r : o.params) c.push_back(r.key);
+  for (const char* name :
+       {"class", "reason", "detail", "t_converged", "t_final", "final_error_norm", "final_speed",
+        "final_tilt_deg", "final_depth", "steps"})
+    c.push_back(name);
+  return c;
+}
+
+std::string basin_cells(const BasinPoint& p) {
+  std::string out;
+  auto cell = [&](const std::string& text) {
+    if (!out.empty()) out += ',';
+    out += text;
+  };
+  cell(format_number(p.tilt_x_deg));
+  cell(format_number(p.tilt_y_deg));
+  cell(format_number(p.depth));
+  for (const double v : p.values) cell(format_number(v));
+  cell(csv_text(p.cls));
+  cell(csv_text(p.reason));
+  cell(csv_text(p.detail));
+  if (p.cls == "invalid") return out + ",,,,,,,";  // no simulation
+  out += ',';
+  if (p.cls == "converged") out += format_number(p.t_final);  // t_converged
+  cell(format_number(p.t_final));
+  cell(format_number(p.final_error_norm));
+  cell(format_number(p.final_speed));
+  cell(format_number(p.final_tilt_deg));
+  cell(format_number(p.final_depth));
+  cell(std::to_string(p.steps));
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
+                                                                const BasinOptions& o) {
+  std::vector<std::pair<std::string, std::string>> m;
+  m.emplace_back("command", "basin");
+  m.emplace_back("format", "1");
+  m.emplace_back("scenario", scenario_to_toml(setup.base));
+  std::string axes;
+  for (const ParamRange& r : setup.axes) {
+    if (!axes.empty()) axes += ' ';
+    axes += range_text(r);
+  }
+  m.emplace_back("axes", axes);
+  m.emplace_back("full_pose", o.full_pose ? "1" : "0");
+  m.emplace_back("stall_ratio", format_number(o.stall_ratio));
+  m.emplace_back("boundary_margin", format_number(o.boundary_margin));
+  std::string columns;
+  for (const std::string& c : basin_columns(o)) {
+    if (!columns.empty()) columns += ',';
+    columns += c;
+  }
+  m.emplace_back("columns", columns);
+  m.emplace_back("points", std::to_string(basin_size(setup)));
+  return m;
+}
+
+BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
+  const BasinSetup setup = prepare_basin(base, options);
+  BasinResult result;
+  result.columns = basin_columns(options);
+  result.plant = setup.plant;
+  result.initial_depth = setup.initial_depth;
+  result.axes = setup.axes;
+  PointRunOptions run = options.run;
+  if (run.label == PointRunOptions{}.label) run.label = "basin";
+  run.manifest = basin_manifest(setup, options);
+  result.run = run_points(
+      basin_size(setup), [&](std::size_t i) { return basin_cells(basin_point(setup, options, i)); },
+      run);
+  result.rows = std::move(result.run.rows);
+  result.run.rows.clear();
+  if (result.run.root)
+    result.counts = tally_columns(result.rows, result.columns, {"class", "reason"});
+  return result;
+}
+
+std::string basin_csv(const BasinResult& result) {
+  std::string text;
+  for (std::size_t i = 0; i < result.columns.size(); ++i) {
+    if (i > 0) text += ',';
+    text += csv_text(result.columns[i]);
+  }
+  text += '\n';
+  for (const std::string& row : result.rows) text += row + '\n';
+  return text;
+}
+
+}  // namespace slvs

@@ -1,0 +1,236 @@
+#include <slvs/analysis/sweep.hpp>
+
+#include <cmath>
+#include <set>
+
+#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/sim/trajectory_io.hpp>
+
+namespace slvs {
+namespace {
+
+// Cells of a row, comma separated.
+class Cells {
+ public:
+  void number(double v) { add(format_number(v)); }
+  void optional_number(bool present, double v) { add(present ? format_number(v) : std::string()); }
+  void text(std::string_view v) { add(csv_text(v)); }
+  void flag(bool v) { add(v ? "1" : "0"); }
+  void empty(int n = 1) {
+    for (int i = 0; i < n; ++i) add("");
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  void add(const std::string& cell) {
+    if (!first_) out_ += ',';
+    first_ = false;
+    out_ += cell;
+  }
+  std::string out_;
+  bool first_ = true;
+};
+
+std::string range_text(const ParamRange& r) {
+  std::string s = r.key;
+  s += '=';
+  s += format_number(r.lo);
+  s += ':';
+  s += format_number(r.hi);
+  if (r.count > 0) {
+    s += ':';
+    s += std::to_string(r.count);
+  }
+  return s;
+}
+
+}  // namespace
+
+void check_sweep_options(const Scenario& base, const SweepOptions& o) {
+  if (o.params.empty())
+    throw AnalysisError("--param: at least one parameter range KEY=LO:HI:N is required");
+  std::set<std::string> seen;
+  for (const ParamRange& r : o.params) {
+    const std::string context = "--param '" + range_text(r) + "'";
+    if (!seen.insert(r.key).second) throw AnalysisError(context + ": key given twice");
+    try {
+      (void)scenario_number(base, r.key);
+    } catch (const ScenarioError& e) {
+      throw AnalysisError(context + ": not a numeric scenario key (" + e.what() + ")");
+    }
+    if (!(r.lo <= r.hi) || !std::isfinite(r.lo) || !std::isfinite(r.hi))
+      throw AnalysisError(context + ": needs finite LO <= HI");
+    if (!o.samples && r.count < 1)
+      throw AnalysisError(context +
+                          ": missing the number of values (KEY=LO:HI:N; or use --samples)");
+  }
+  if (o.samples && *o.samples < 1) throw AnalysisError("--samples: must be >= 1");
+  (void)sweep_size(o);
+}
+
+std::size_t sweep_size(const SweepOptions& o) {
+  if (o.samples) return *o.samples;
+  std::vector<int> counts;
+  for (const ParamRange& r : o.params) counts.push_back(r.count);
+  return grid_size(counts);
+}
+
+std::vector<double> sweep_values(const SweepOptions& o, std::size_t index) {
+  if (o.samples) return monte_carlo_values(o.params, o.seed, index);
+  std::vector<int> counts;
+  for (const ParamRange& r : o.params) counts.push_back(r.count);
+  const std::vector<int> k = grid_indices(counts, index);
+  std::vector<double> v;
+  for (std::size_t a = 0; a < o.params.size(); ++a) v.push_back(grid_value(o.params[a], k[a]));
+  return v;
+}
+
+SweepPoint sweep_point(const Scenario& base, const SweepOptions& o, std::size_t index) {
+  SweepPoint p;
+  p.index = index;
+  p.values = sweep_values(o, index);
+  std::optional<ServoSystem> sys;
+  try {
+    Scenario s = base;
+    for (std::size_t a = 0; a < o.params.size(); ++a)
+      s = with_scenario_number(s, o.params[a].key, p.values[a]);
+    sys.emplace(build_servo_system(s));
+  } catch (const ScenarioError& e) {
+    p.outcome = "invalid";
+    p.message = e.what();
+    return p;
+  } catch (const ServoError& e) {
+    p.outcome = "invalid";
+    p.message = e.what();
+    return p;
+  } catch (const std::exception& e) {
+    p.outcome = "error";
+    p.message = std::string("build_servo_system: ") + e.what();
+    return p;
+  }
+  const char* stage = "simulate";
+  try {
+    // One full-pose simulation serves both the outcome and the equilibrium's Newton start.
+    SimulationOptions sim;
+    sim.plant = PlantKind::kFullPose;
+    sim.record_samples = false;
+    p.simulation = simulate(*sys, sim).summary;
+    stage = "find_equilibrium";
+    p.equilibrium = find_equilibrium(*sys, p.simulation, o.equilibrium);
+    stage = "local_stability";
+    p.stability = local_stability(*sys, p.equilibrium, o.stability);
+    p.outcome = "ok";
+  } catch (const std::exception& e) {
+    p.outcome = "error";
+    p.message = std::string(stage) + ": " + e.what();
+  }
+  return p;
+}
+
+std::vector<std::string> sweep_columns(const SweepOptions& o) {
+  std::vector<std::string> c{"index"};
+  for (const ParamRange& r : o.params) c.push_back(r.key);
+  for (const char* name :
+       {"outcome", "message", "eq_kind", "eq_tilt_deg", "eq_depth", "eq_tilt_error_deg",
+        "eq_depth_error", "eq_error_norm", "stability", "stability_max_real", "lhat_l_min_real",
+        "sim_reason", "sim_detail", "sim_converged", "sim_t_final", "sim_final_tilt_deg",
+        "sim_final_depth", "sim_final_error_norm"})
+    c.push_back(name);
+  return c;
+}
+
+std::string sweep_cells(const SweepOptions& o, const SweepPoint& p) {
+  Cells c;
+  for (const double v : p.values) c.number(v);
+  c.text(p.outcome);
+  c.text(p.message);
+  const bool analysed = p.outcome == "ok";
+  if (!analysed) {
+    c.empty(16);
+    return c.take();
+  }
+  const EquilibriumResult& eq = p.equilibrium;
+  c.text(eq.kind);
+  c.optional_number(eq.found, eq.tilt_deg);
+  c.optional_number(eq.found, eq.depth);
+  c.optional_number(eq.found, eq.tilt_error_deg);
+  c.optional_number(eq.found, eq.depth_error);
+  c.optional_number(eq.found, eq.error_norm);
+  const StabilityResult& st = p.stability;
+  c.text(st.verdict);
+  c.optional_number(!st.eigenvalues.empty(), st.max_real_part);
+  c.optional_number(!st.interaction_eigenvalues.empty(), st.min_interaction_real_part);
+  const SimulationSummary& sim = p.simulation;
+  c.text(sim.reason);
+  c.text(sim.detail);
+  c.flag(sim.converged);
+  c.number(sim.t_final);
+  c.number(sim.final_tilt_deg);
+  c.number(sim.final_depth);
+  c.number(sim.final_error_norm);
+  (void)o;
+  return c.take();
+}
+
+std::vector<std::pair<std::string, std::string>> sweep_manifest(const Scenario& base,
+                                                                const SweepOptions& o) {
+  std::vector<std::pair<std::string, std::string>> m;
+  m.emplace_back("command", "sweep");
+  m.emplace_back("format", "1");
+  m.emplace_back("scenario", scenario_to_toml(base));
+  std::string params;
+  for (const ParamRange& r : o.params) {
+    if (!params.empty()) params += ' ';
+    params += range_text(r);
+  }
+  m.emplace_back("params", params);
+  m.emplace_back("mode", o.samples ? "monte_carlo" : "grid");
+  m.emplace_back("samples", o.samples ? std::to_string(*o.samples) : "");
+  m.emplace_back("seed", o.samples ? std::to_string(o.seed) : "");
+  const EquilibriumOptions& e = o.equilibrium;
+  m.emplace_back("equilibrium", format_number(e.tolerance) + " " +
+                                    std::to_string(e.max_iterations) + " " +
+                                    format_number(e.cancel_tolerance) + " " +
+                                    (e.start_from_simulation ? "1" : "0"));
+  m.emplace_back("stability",
+                 format_number(o.stability.margin) + " " + format_number(o.stability.fd_step));
+  std::string columns;
+  for (const std::string& c : sweep_columns(o)) {
+    if (!columns.empty()) columns += ',';
+    columns += c;
+  }
+  m.emplace_back("columns", columns);
+  m.emplace_back("points", std::to_string(sweep_size(o)));
+  return m;
+}
+
+SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
+  check_sweep_options(base, options);
+  SweepResult result;
+  result.columns = sweep_columns(options);
+  PointRunOptions run = options.run;
+  if (run.label == PointRunOptions{}.label) run.label = "sweep";
+  run.manifest = sweep_manifest(base, options);
+  result.run = run_points(
+      sweep_size(options),
+      [&](std::size_t i) { return sweep_cells(options, sweep_point(base, options, i)); }, run);
+  result.rows = std::move(result.run.rows);
+  result.run.rows.clear();
+  if (result.run.root)
+    result.counts = tally_columns(result.rows, result.columns,
+                                  {"outcome", "eq_kind", "stability", "sim_reason"});
+  return result;
+}
+
+std::string sweep_csv(const SweepResult& result) {
+  std::string text;
+  for (std::size_t i = 0; i < result.columns.size(); ++i) {
+    if (i > 0) text += ',';
+    text += csv_text(result.columns[i]);
+  }
+  text += '\n';
+  for (const std::string& row : result.rows) text += row + '\n';
+  return text;
+}
+
+}  // namespace slvs

@@ -1,0 +1,201 @@
+// slvs basin: the closed loop from a grid of initial tilts (and depths, and other numeric keys),
+// each start classified (analysis/basin.hpp; docs/analysis.md).
+//
+//   slvs basin --scenario FILE [--grid tilt_x=LO:HI:N] [--grid tilt_y=LO:HI:N]
+//              [--grid depth=LO:HI:N] [--param KEY=LO:HI:N ...] [--out DIR] [--set ...]
+//              [--threads T] [--resume] [--full-pose] [--no-plot] [--quiet]
+//
+// Writes DIR/basin.csv, summary.json, scenario.toml and basin.png (default DIR:
+// results/<scenario name>-basin) at the end; journal and MPI as for slvs sweep.
+#include <iostream>
+#include <memory>
+#include <set>
+
+#include <slvs/analysis/basin.hpp>
+#include <slvs/analysis/plot_script.hpp>
+#include <slvs/sim/output_files.hpp>
+#include <slvs/sim/scenario_toml.hpp>
+
+#include "command_registry.hpp"
+#include "commands.hpp"
+#include "json_output.hpp"
+#include "plot.hpp"
+
+namespace slvs::cli {
+
+std::string_view basin_plot_script();  // apps/basin_plot.py, embedded at build time
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+struct BasinCli {
+  std::string scenario;
+  std::vector<std::string> grids;
+  std::vector<std::string> params;
+  std::vector<std::string> overrides;
+  std::string out;
+  int threads = 0;
+  bool resume = false;
+  bool full_pose = false;
+  bool no_plot = false;
+  bool quiet = false;
+  CLI::Option* out_option = nullptr;
+};
+
+json range_json(const ParamRange& r) {
+  return {{"key", r.key}, {"lo", json_number(r.lo)}, {"hi", json_number(r.hi)}, {"count", r.count}};
+}
+
+int run(const BasinCli& cli) {
+  const Scenario base = load_scenario_file(cli.scenario, cli.overrides);
+  BasinOptions options;
+  std::set<std::string> seen;
+  for (const std::string& text : cli.grids) {
+    ParamRange r = parse_param_range(text, "--grid", true);
+    if (!seen.insert(r.key).second)
+      throw AnalysisError("--grid '" + text + "': " + r.key + " given twice");
+    if (r.key == "tilt_x")
+      options.tilt_x = r;
+    else if (r.key == "tilt_y")
+      options.tilt_y = r;
+    else if (r.key == "depth")
+      options.depth = r;
+    else
+      throw AnalysisError("--grid '" + text + "': unknown axis '" + r.key +
+                          "' (expected one of: tilt_x, tilt_y, depth; other keys go in --param)");
+  }
+  for (const std::string& text : cli.params)
+    options.params.push_back(parse_param_range(text, "--param", true));
+  options.full_pose = cli.full_pose;
+  (void)prepare_basin(base, options);  // every input error before any output
+
+  const std::string out =
+      cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-basin";
+  const ProcessGroup& group = process_group();
+  if (group.root()) StagedDirectory probe(out);  // refuses a bad --out; leaves nothing
+  options.run.threads = cli.threads;
+  options.run.journal_dir = journal_directory_for(out);
+  options.run.resume = cli.resume;
+  options.run.progress = !cli.quiet;
+  options.run.label = "basin";
+
+  const BasinResult result = run_basin(base, options);
+  if (!result.run.root) return 0;
+
+  std::vector<std::string> files{"basin.csv", "summary.json", "scenario.toml"};
+  if (!cli.no_plot) files.push_back("basin.png");
+  json axes = json::array();
+  for (const ParamRange& r : result.axes) axes.push_back(range_json(r));
+  json counts = json::object();
+  for (const auto& [column, values] : result.counts) {
+    json c = json::object();
+    for (const auto& [value, n] : values) c[value.empty() ? std::string("none") : value] = n;
+    counts[column] = c;
+  }
+  json params = json::array();
+  for (const ParamRange& r : options.params) params.push_back(r.key);
+  const json summary = {
+      {"command", "basin"},
+      {"scenario", base.name},
+      {"scenario_file", cli.scenario},
+      {"overrides", cli.overrides},
+      {"plant", to_string(result.plant)},
+      {"feature_set", slvs::to_string(base.task.features)},
+      {"initial_depth", json_number(result.initial_depth)},
+      {"axes", axes},
+      {"params", params},
+      {"stall_ratio", json_number(options.stall_ratio)},
+      {"boundary_margin", json_number(options.boundary_margin)},
+      {"tolerance", json_number(base.simulation.tolerance)},
+      {"points", result.rows.size()},
+      {"columns", result.columns},
+      {"counts", counts},
+      {"timing",
+       {{"seconds", json_number(result.run.seconds)},
+        {"points_per_second",
+         json_number(result.run.seconds > 0 ? double(result.run.computed) / result.run.seconds
+                                            : 0.0)},
+        {"computed", result.run.computed},
+        {"resumed", result.run.resumed},
+        {"threads", result.run.threads},
+        {"processes", result.run.processes}}},
+      {"files", files}};
+
+  StagedDirectory staged(out);
+  write_file_atomic(staged.file("basin.csv"), basin_csv(result));
+  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
+  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
+  if (!cli.no_plot)
+    run_plot_script(plot_interpreter(), basin_plot_script(),
+                    {staged.file("basin.csv").string(), staged.file("summary.json").string(),
+                     staged.file("basin.png").string()},
+                    staged.file("basin.png"));
+  staged.commit();
+  remove_journal(options.run.journal_dir);
+
+  std::string shown = out;
+  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
+  std::string shape;
+  for (const ParamRange& r : result.axes)
+    shape += (shape.empty() ? "" : " x ") + std::to_string(r.count) + " " + r.key;
+  std::string classes;
+  if (const auto it = result.counts.find("class"); it != result.counts.end())
+    for (const auto& [value, n] : it->second)
+      classes += (classes.empty() ? "" : ", ") + value + " " + std::to_string(n);
+  std::cout << "basin '" << base.name << "': " << result.rows.size() << " starts (" << shape
+            << "), " << to_string(result.plant) << " plant\n"
+            << "  classes:     " << classes << "\n"
+            << "  outputs:     " << shown << "/ (";
+  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
+  std::cout << ")" << std::endl;
+  return 0;
+}
+
+int run_quiet_off_root(const BasinCli& cli) {
+  const ProcessGroup& group = process_group();
+  try {
+    return run(cli);
+  } catch (...) {
+    if (group.root()) throw;
+    return 2;
+  }
+}
+
+const CommandRegistration kBasin("basin", [](CLI::App& app) {
+  auto cli = std::make_shared<BasinCli>();
+  CLI::App* sub = app.add_subcommand(
+      "basin",
+      "Simulate from a grid of initial tilts about the camera x and y axes (and depths) and "
+      "classify each start (converged, stalled, spot_lost, diverged, time_limit); writes "
+      "basin.csv, summary.json, scenario.toml, basin.png");
+  sub->add_option("--scenario", cli->scenario, "Scenario file (TOML)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("--grid", cli->grids,
+                  "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
+                  "default: the scenario's initial depth)")
+      ->type_name("AXIS=LO:HI:N")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sub->add_option("--param", cli->params, "Also vary a numeric scenario key (grid)")
+      ->type_name("KEY=LO:HI:N")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cli->out_option = sub->add_option("--out", cli->out, "Output directory (replaced on success)")
+                        ->type_name("DIR")
+                        ->default_str("results/<scenario name>-basin");
+  add_set_option(*sub, cli->overrides);
+  sub->add_option("--threads", cli->threads,
+                  "OpenMP threads per process (default: OMP_NUM_THREADS or all cores)")
+      ->type_name("T")
+      ->check(CLI::Range(1, 4096));
+  sub->add_flag("--resume", cli->resume,
+                "Continue an interrupted run from its journal DIR.partial/ (same arguments)");
+  sub->add_flag("--full-pose", cli->full_pose,
+                "Simulate the full camera pose even where the reduced planar model applies");
+  sub->add_flag("--no-plot", cli->no_plot, "Do not write basin.png (no Python needed)");
+  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
+  return RegisteredCommand{sub, [cli] { return run_quiet_off_root(*cli); }};
+});
+
+}  // namespace
+}  // namespace slvs::cli

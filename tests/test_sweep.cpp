@@ -1,0 +1,568 @@
+// Parameter sweeps (analysis/sweep.hpp, analysis/point_runner.hpp, `slvs sweep`): ranges and
+// points, one point against a direct computation, determinism over thread counts, bad input,
+// and resuming a run killed with SIGKILL.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <slvs/analysis/sweep.hpp>
+#include <slvs/sim/scenario_toml.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using slvs::AnalysisError;
+using slvs::ParamRange;
+
+const std::string kDefaultScenario = std::string(SLVS_SOURCE_DIR) + "/scenarios/default.toml";
+
+slvs::Scenario default_scenario() {
+  return slvs::parse_scenario(slvs::default_scenario_toml(), {}, "default.toml");
+}
+
+// ----------------------------------------------------------------------------- ranges
+
+TEST(ParamRange, Parses) {
+  ParamRange r = slvs::parse_param_range("controller.gain=0.5:2:4", "--param", true);
+  EXPECT_EQ(r.key, "controller.gain");
+  EXPECT_EQ(r.lo, 0.5);
+  EXPECT_EQ(r.hi, 2.0);
+  EXPECT_EQ(r.count, 4);
+  r = slvs::parse_param_range(" errors.sensor_rotation_deg[1] = -1e-1 : +2 : 1 ", "--param", true);
+  EXPECT_EQ(r.key, "errors.sensor_rotation_deg[1]");
+  EXPECT_EQ(r.lo, -0.1);
+  EXPECT_EQ(r.hi, 2.0);
+  EXPECT_EQ(r.count, 1);
+  r = slvs::parse_param_range("a=1:1", "--param", false);  // Monte Carlo box
+  EXPECT_EQ(r.count, 0);
+  r = slvs::parse_param_range("a=1:3:7", "--param", false);  // N allowed, ignored later
+  EXPECT_EQ(r.count, 7);
+}
+
+TEST(ParamRange, RejectsMalformed) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"controller.gain", "expected KEY=LO:HI:N"},
+      {"=0:1:2", "empty key"},
+      {"a=0:1", "missing the number of values"},
+      {"a=0:1:2:3", "expected KEY=LO:HI:N"},
+      {"a=2:1:3", "LO > HI"},
+      {"a=0:1:0", "N must be >= 1"},
+      {"a=0:1:-2", "N must be >= 1"},
+      {"a=0:1:2.5", "N is not an integer"},
+      {"a=x:1:2", "LO is not a finite number"},
+      {"a=0:nan:2", "HI is not a finite number"},
+      {"a=0:inf:2", "HI is not a finite number"},
+      {"a=0:1e999:2", "HI is not a finite number"},
+      {"a=0:1:", "N is not an integer"},
+  };
+  for (const auto& [text, what] : cases) {
+    try {
+      (void)slvs::parse_param_range(text, "--param", true);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const AnalysisError& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind("--param '" + text + "'", 0), 0u) << message;
+      EXPECT_NE(message.find(what), std::string::npos) << text << ": " << message;
+    }
+  }
+}
+
+TEST(Grid, ValuesAndIndices) {
+  const ParamRange r{"k", -1.0, 2.0, 4};
+  EXPECT_EQ(slvs::grid_value(r, 0), -1.0);
+  EXPECT_EQ(slvs::grid_value(r, 1), 0.0);
+  EXPECT_EQ(slvs::grid_value(r, 2), 1.0);
+  EXPECT_EQ(slvs::grid_value(r, 3), 2.0);  // HI exactly
+  const ParamRange odd{"k", 0.1, 0.7, 7};
+  EXPECT_EQ(slvs::grid_value(odd, 6), 0.7);
+  EXPECT_NEAR(slvs::grid_value(odd, 3), 0.4, 1e-16);
+  EXPECT_EQ(slvs::grid_value({"k", 3.0, 5.0, 1}, 0), 3.0);
+
+  const std::vector<int> counts{2, 3, 4};
+  EXPECT_EQ(slvs::grid_size(counts), 24u);
+  // Row-major, last axis fastest.
+  EXPECT_EQ(slvs::grid_indices(counts, 0), (std::vector<int>{0, 0, 0}));
+  EXPECT_EQ(slvs::grid_indices(counts, 1), (std::vector<int>{0, 0, 1}));
+  EXPECT_EQ(slvs::grid_indices(counts, 4), (std::vector<int>{0, 1, 0}));
+  EXPECT_EQ(slvs::grid_indices(counts, 23), (std::vector<int>{1, 2, 3}));
+}
+
+TEST(MonteCarlo, CounterBasedAndUniform) {
+  const std::vector<ParamRange> boxes{{"a", 0.0, 1.0, 0}, {"b", -3.0, -1.0, 0}, {"c", 2.0, 2.0, 0}};
+  // Point i depends on (seed, i) only: drawing in another order gives the same values.
+  std::vector<std::vector<double>> forward, backward(2000);
+  for (std::size_t i = 0; i < 2000; ++i) forward.push_back(slvs::monte_carlo_values(boxes, 42, i));
+  for (std::size_t i = 2000; i-- > 0;) backward[i] = slvs::monte_carlo_values(boxes, 42, i);
+  EXPECT_EQ(forward, backward);
+  EXPECT_NE(slvs::monte_carlo_values(boxes, 43, 0), forward[0]);
+  double mean_a = 0.0, mean_b = 0.0;
+  for (const auto& v : forward) {
+    ASSERT_EQ(v.size(), 3u);
+    EXPECT_GE(v[0], 0.0);
+    EXPECT_LT(v[0], 1.0);
+    EXPECT_GE(v[1], -3.0);
+    EXPECT_LT(v[1], -1.0);
+    EXPECT_EQ(v[2], 2.0);
+    mean_a += v[0] / 2000;
+    mean_b += v[1] / 2000;
+  }
+  // Standard error of the mean: 0.289 / sqrt(2000) = 0.0065 (a), 0.013 (b); 4 sigma.
+  EXPECT_NEAR(mean_a, 0.5, 0.026);
+  EXPECT_NEAR(mean_b, -2.0, 0.052);
+}
+
+TEST(Csv, QuotedCellsRoundTrip) {
+  const std::vector<std::string> cells{"plain", "a, b", "say \"hi\"", "", "x"};
+  std::string row;
+  for (std::size_t i = 0; i < cells.size(); ++i) row += (i ? "," : "") + slvs::csv_text(cells[i]);
+  EXPECT_EQ(row, "plain,\"a, b\",\"say \"\"hi\"\"\",,x");
+  EXPECT_EQ(slvs::csv_split(row), cells);
+  EXPECT_EQ(slvs::csv_text("line\nbreak\ttab"), "line break tab");
+}
+
+// ----------------------------------------------------------------------------- points
+
+TEST(SweepPoint, MatchesDirectComputation) {
+  const slvs::Scenario base = default_scenario();
+  slvs::SweepOptions o;
+  o.params = {{"controller.gain", 0.5, 2.0, 3}};
+  ASSERT_EQ(slvs::sweep_size(o), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const slvs::SweepPoint p = slvs::sweep_point(base, o, i);
+    const double gain = 0.5 + 0.75 * double(i);
+    ASSERT_EQ(p.values, std::vector<double>{gain});
+    ASSERT_EQ(p.outcome, "ok") << p.message;
+    const slvs::ServoSystem sys =
+        slvs::build_servo_system(slvs::with_scenario_number(base, "controller.gain", gain));
+    const slvs::EquilibriumResult eq = slvs::find_equilibrium(sys);
+    const slvs::StabilityResult st = slvs::local_stability(sys, eq);
+    const slvs::SimulationResult sim = slvs::simulate(sys, {slvs::PlantKind::kFullPose, false});
+    // Same computation, same bits.
+    EXPECT_EQ(p.equilibrium.kind, eq.kind);
+    EXPECT_EQ(p.equilibrium.tilt_deg, eq.tilt_deg);
+    EXPECT_EQ(p.equilibrium.depth, eq.depth);
+    EXPECT_EQ(p.stability.max_real_part, st.max_real_part);
+    EXPECT_EQ(p.simulation.t_final, sim.summary.t_final);
+    EXPECT_EQ(p.simulation.reason, sim.summary.reason);
+    // Perfect conditions, L_hat = L*: the equilibrium is the desired pose, the linearisation
+    // there is -lambda L*^+ L = -lambda I (math.md section 7.2).
+    EXPECT_EQ(eq.kind, "converged");
+    EXPECT_NEAR(eq.tilt_error_deg, 0.0, 1e-9);
+    EXPECT_NEAR(eq.depth_error, 0.0, 1e-9);
+    EXPECT_EQ(st.verdict, "stable");
+    EXPECT_NEAR(st.max_real_part, -gain, 1e-9);
+    EXPECT_NEAR(st.min_interaction_real_part, 1.0, 1e-9);
+    // The CSV cells of the point.
+    const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(o, p));
+    const std::vector<std::string> columns = slvs::sweep_columns(o);
+    ASSERT_EQ(cells.size() + 1, columns.size());
+    EXPECT_EQ(std::stod(cells[0]), gain);
+    EXPECT_EQ(cells[1], "ok");
+    EXPECT_EQ(cells[3], "converged");
+    EXPECT_EQ(cells[9], "stable");
+    EXPECT_EQ(std::stod(cells[10]), st.max_real_part);  // 17 digits: exact round trip
+  }
+}
+
+TEST(SweepPoint, InvalidScenarioIsARow) {
+  const slvs::Scenario base = default_scenario();
+  slvs::SweepOptions o;
+  o.params = {{"task.desired_depth", 0.05, 0.65, 3}, {"camera.width", 300.5, 640, 2}};
+  // (0.05, 300.5): integer key; (0.05, 640): spots outside the image at the desired pose.
+  slvs::SweepPoint p = slvs::sweep_point(base, o, 0);
+  EXPECT_EQ(p.outcome, "invalid");
+  EXPECT_NE(p.message.find("camera.width: must be an integer"), std::string::npos) << p.message;
+  p = slvs::sweep_point(base, o, 1);
+  EXPECT_EQ(p.outcome, "invalid");
+  EXPECT_NE(p.message.find("outside_image"), std::string::npos) << p.message;
+  const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(o, p));
+  ASSERT_EQ(cells.size() + 1, slvs::sweep_columns(o).size());
+  for (std::size_t c = 4; c < cells.size(); ++c) EXPECT_EQ(cells[c], "") << c;
+  EXPECT_EQ(slvs::sweep_point(base, o, 5).outcome, "ok");
+}
+
+TEST(SweepOptions, Checked) {
+  const slvs::Scenario base = default_scenario();
+  auto fails = [&](const slvs::SweepOptions& o, const std::string& what) {
+    try {
+      slvs::check_sweep_options(base, o);
+      ADD_FAILURE() << "no error for " << what;
+    } catch (const AnalysisError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  slvs::SweepOptions o;
+  fails(o, "at least one parameter");
+  o.params = {{"controller.gian", 0, 1, 2}};
+  fails(o, "not a numeric scenario key");
+  o.params = {{"surface.normal", 0, 1, 2}};  // an array, not a number
+  fails(o, "not a numeric scenario key");
+  o.params = {{"task.features", 0, 1, 2}};
+  fails(o, "not a numeric scenario key");
+  o.params = {{"controller.gain", 0, 1, 2}, {"controller.gain", 0, 1, 2}};
+  fails(o, "given twice");
+  o.params = {{"controller.gain", 0, 1, 0}};
+  fails(o, "missing the number of values");
+}
+
+TEST(RunPoints, RowsInIndexOrderWhateverTheThreads) {
+  const auto compute = [](std::size_t i) {
+    // Uneven work so that threads finish out of order.
+    double x = 0.0;
+    for (std::size_t k = 0; k < (i % 7) * 20000; ++k) x += std::sin(double(k));
+    return std::to_string(i * i) + "," + (x > 1e300 ? "never" : "v");
+  };
+  slvs::PointRunOptions o;
+  o.progress = false;
+  o.threads = 1;
+  const slvs::PointRunResult one = slvs::run_points(200, compute, o);
+  o.threads = 4;
+  const slvs::PointRunResult four = slvs::run_points(200, compute, o);
+  ASSERT_EQ(one.rows.size(), 200u);
+  EXPECT_EQ(one.rows, four.rows);
+  EXPECT_EQ(one.rows[13], "13,169,v");
+  EXPECT_EQ(four.threads, 4);
+  EXPECT_EQ(four.computed, 200u);
+}
+
+// ----------------------------------------------------------------------------- command line
+
+std::string sh_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class SweepCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    for (char& c : name)
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    dir_ =
+        fs::temp_directory_path() / ("slvs_test_sweep_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir_, ec);
+  }
+
+  RunResult slvs(const std::string& args) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    const std::string command = "cd " + sh_quote(dir_.string()) + " && " +
+                                sh_quote(SLVS_EXECUTABLE) + " " + args + " >" +
+                                sh_quote(out.string()) + " 2>" + sh_quote(err.string());
+    const int status = std::system(command.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read(out);
+    r.err = read(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  // Everything in dir_ except the named entries.
+  std::vector<std::string> entries_except(const std::set<std::string>& keep) const {
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(dir_))
+      if (!keep.count(e.path().filename().string())) found.push_back(e.path().filename().string());
+    return found;
+  }
+
+  json read_json(const fs::path& p) const { return json::parse(read(dir_ / p)); }
+
+  fs::path dir_;
+};
+
+void expect_png(const fs::path& p) {
+  const std::string png = read(p);
+  ASSERT_GE(png.size(), 8u) << p;
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
+}
+
+const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
+
+TEST_F(SweepCli, OneParameterOutputs) {
+  const RunResult r = slvs("sweep " + kScenarioArg + " --param controller.gain=0.5:2:4 --out S");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* file : {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "S" / file)) << file;
+  expect_png(dir_ / "S" / "sweep.png");
+  const auto rows = lines(read(dir_ / "S" / "sweep.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[0],
+            "index,controller.gain,outcome,message,eq_kind,eq_tilt_deg,eq_depth,eq_tilt_error_deg,"
+            "eq_depth_error,eq_error_norm,stability,stability_max_real,lhat_l_min_real,"
+            "sim_reason,sim_detail,sim_converged,sim_t_final,sim_final_tilt_deg,sim_final_depth,"
+            "sim_final_error_norm");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto cells = slvs::csv_split(rows[i]);
+    ASSERT_EQ(cells.size(), 20u) << rows[i];
+    EXPECT_EQ(cells[0], std::to_string(i - 1));
+    EXPECT_EQ(std::stod(cells[1]), 0.5 + 0.5 * double(i - 1));
+    EXPECT_EQ(cells[4], "converged");
+    EXPECT_EQ(cells[10], "stable");
+    EXPECT_NEAR(std::stod(cells[11]), -std::stod(cells[1]), 1e-9);
+  }
+  const json summary = read_json("S/summary.json");
+  EXPECT_EQ(summary["command"], "sweep");
+  EXPECT_EQ(summary["mode"], "grid");
+  EXPECT_EQ(summary["points"], 4);
+  EXPECT_EQ(summary["counts"]["outcome"]["ok"], 4);
+  EXPECT_EQ(summary["counts"]["stability"]["stable"], 4);
+  EXPECT_EQ(summary["timing"]["computed"], 4);
+  EXPECT_EQ(summary["timing"]["processes"], 1);
+  EXPECT_NE(r.out.find("4 points"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("sweep: 4 points in"), std::string::npos) << r.err;  // progress summary
+  EXPECT_EQ(entries_except({"S"}), std::vector<std::string>{});  // no journal, no staging
+}
+
+TEST_F(SweepCli, HeatMapsCurvesAndMonteCarloPlots) {
+  RunResult r = slvs("sweep " + kScenarioArg +
+                     " --param controller.gain=0.5:2:3 --param 'errors.u0_offset=-5:5:3' --out H "
+                     "--quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
+  expect_png(dir_ / "H" / "sweep.png");
+  EXPECT_EQ(lines(read(dir_ / "H" / "sweep.csv")).size(), 10u);
+  r = slvs("sweep " + kScenarioArg +
+           " --param controller.gain=0.5:2:2 --param errors.u0_offset=-5:5:2 "
+           "--param errors.v0_offset=0:3:2 --out C --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_png(dir_ / "C" / "sweep.png");
+  r = slvs("sweep " + kScenarioArg +
+           " --param controller.gain=0.5:2 --param errors.u0_offset=-5:5 --samples 6 --seed 3 "
+           "--out M --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_png(dir_ / "M" / "sweep.png");
+  const json summary = read_json("M/summary.json");
+  EXPECT_EQ(summary["mode"], "monte_carlo");
+  EXPECT_EQ(summary["seed"], 3);
+  EXPECT_EQ(summary["samples"], 6);
+}
+
+TEST_F(SweepCli, ByteIdenticalForAnyThreadCount) {
+  const std::string grid =
+      "sweep " + kScenarioArg +
+      " --param controller.gain=0.6:1.8:4 --param 'errors.sensor_rotation_deg[1]=-0.5:0.5:3'"
+      " --no-plot --quiet";
+  ASSERT_EQ(slvs(grid + " --threads 1 --out G1").exit_code, 0);
+  ASSERT_EQ(slvs(grid + " --threads 2 --out G2").exit_code, 0);
+  ASSERT_EQ(slvs(grid + " --threads 3 --out G3").exit_code, 0);
+  const std::string g1 = read(dir_ / "G1" / "sweep.csv");
+  EXPECT_EQ(lines(g1).size(), 13u);
+  EXPECT_EQ(g1, read(dir_ / "G2" / "sweep.csv"));
+  EXPECT_EQ(g1, read(dir_ / "G3" / "sweep.csv"));
+
+  const std::string mc = "sweep " + kScenarioArg +
+                         " --param controller.gain=0.6:1.8 --param errors.u0_offset=-8:8"
+                         " --samples 8 --no-plot --quiet";
+  ASSERT_EQ(slvs(mc + " --seed 11 --threads 1 --out M1").exit_code, 0);
+  ASSERT_EQ(slvs(mc + " --seed 11 --threads 2 --out M2").exit_code, 0);
+  ASSERT_EQ(slvs(mc + " --seed 12 --threads 2 --out M3").exit_code, 0);
+  const std::string m1 = read(dir_ / "M1" / "sweep.csv");
+  EXPECT_EQ(m1, read(dir_ / "M2" / "sweep.csv"));
+  EXPECT_NE(m1, read(dir_ / "M3" / "sweep.csv"));
+  // The drawn values are those of monte_carlo_values.
+  const std::vector<ParamRange> boxes{{"controller.gain", 0.6, 1.8, 0},
+                                      {"errors.u0_offset", -8, 8, 0}};
+  const auto rows = lines(m1);
+  ASSERT_EQ(rows.size(), 9u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    const auto cells = slvs::csv_split(rows[i + 1]);
+    const std::vector<double> v = slvs::monte_carlo_values(boxes, 11, i);
+    EXPECT_EQ(std::stod(cells[1]), v[0]);
+    EXPECT_EQ(std::stod(cells[2]), v[1]);
+  }
+}
+
+TEST_F(SweepCli, BadInputFailsCleanly) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--param controller.gain", "expected KEY=LO:HI:N"},
+      {"--param controller.gain=2:1:3", "LO > HI"},
+      {"--param controller.gain=0:1:0", "N must be >= 1"},
+      {"--param controller.gain=a:1:3", "LO is not a finite number"},
+      {"--param controller.gian=0:1:3", "controller.gian: unknown key"},
+      {"--param controller.gain=0:1", "missing the number of values"},
+      {"", "at least one parameter"},
+      {"--param controller.gain=0:1:2 --param controller.gain=0:1:2", "given twice"},
+      {"--param controller.gain=0:1 --samples 0", "--samples: must be >= 1"},
+      {"--param controller.gain=0:1:2 --seed 3", "--seed: only with --samples"},
+      {"--param controller.gain=0:1:2 --threads 0", "--threads"},
+      {"--param controller.gain=0:1:2 --set controller.gain=-1", "controller.gain: must be > 0"},
+  };
+  for (const auto& [args, what] : cases) {
+    const RunResult r = slvs("sweep " + kScenarioArg + " " + args + " --out X");
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    const auto err = lines(r.err);
+    ASSERT_EQ(err.size(), 1u) << args << ": " << r.err;
+    EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
+    EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(entries_except({}), std::vector<std::string>{}) << args;  // no X, no X.partial
+  }
+  const RunResult r = slvs("sweep --param controller.gain=0:1:2 --out X");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;
+}
+
+// ----------------------------------------------------------------------------- resume
+
+// Starts `slvs <args>` in dir without waiting; its output goes to dir/bg.out and dir/bg.err.
+pid_t start_background(const fs::path& dir, const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir.c_str()) != 0) ::_exit(126);
+    const int out = ::open("bg.out", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open("bg.err", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(err, STDERR_FILENO);
+    std::vector<char*> argv{const_cast<char*>(SLVS_EXECUTABLE)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(SLVS_EXECUTABLE, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+std::size_t count_lines(const fs::path& p) {
+  const std::string text = read(p);
+  return std::size_t(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST_F(SweepCli, ResumeAfterSigkillGivesTheUninterruptedResult) {
+  const std::size_t points = 300;
+  const std::vector<std::string> args{
+      "sweep",     "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:300",
+      "--threads", "1",          "--no-plot",      "--quiet"};
+  std::vector<std::string> killed = args;
+  killed.insert(killed.end(), {"--out", "K"});
+  const fs::path journal = dir_ / "K.partial" / "journal.csv";
+  const pid_t pid = start_background(dir_, killed);
+  ASSERT_GT(pid, 0);
+  // Kill it once the journal has some, but not all, points.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::size_t seen = 0;
+  while (std::chrono::steady_clock::now() < deadline) {
+    seen = fs::exists(journal) ? count_lines(journal) : 0;
+    if (seen >= 40) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep ended before it could be killed";
+  const std::size_t journaled = count_lines(journal);
+  ASSERT_GE(journaled, 40u);
+  ASSERT_LT(journaled, points) << "the sweep finished before it was killed";
+  EXPECT_FALSE(fs::exists(dir_ / "K"));  // the final directory appears only at the end
+
+  // A torn last line (no newline) and a corrupt line are ignored on reload.
+  {
+    std::ofstream j(journal, std::ios::app | std::ios::binary);
+    j << "299,9,ok,,garbage\t0123456789abcdef\n";  // wrong checksum
+    j << "298,1.5,ok,,conv";                       // torn write
+  }
+
+  std::string base_command =
+      "sweep " + kScenarioArg + " --param controller.gain=0.5:3:300 --threads 2 --no-plot --quiet";
+  // Without --resume the interrupted run is not silently discarded.
+  RunResult r = slvs(base_command + " --out K");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("interrupted run"), std::string::npos) << r.err;
+  // Other arguments: refused, naming the difference.
+  r = slvs("sweep " + kScenarioArg +
+           " --param controller.gain=0.5:3:299 --no-plot --quiet --resume --out K");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("used a different params"), std::string::npos) << r.err;
+  r = slvs(base_command + " --set controller.gain_at_zero=4 --resume --out K");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("used a different scenario"), std::string::npos) << r.err;
+  EXPECT_GE(count_lines(journal), journaled);  // the journal survived the refusals
+
+  r = slvs(base_command + " --resume --out K");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "K.partial"));
+  const json summary = read_json("K/summary.json");
+  EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), journaled);
+  EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
+
+  ASSERT_EQ(slvs(base_command + " --out U").exit_code, 0);
+  const std::string resumed = read(dir_ / "K" / "sweep.csv");
+  const auto rows = lines(resumed);
+  ASSERT_EQ(rows.size(), points + 1);
+  for (std::size_t i = 0; i < points; ++i)
+    EXPECT_EQ(rows[i + 1].substr(0, rows[i + 1].find(',')), std::to_string(i));
+  EXPECT_EQ(resumed, read(dir_ / "U" / "sweep.csv"));
+}
+
+TEST_F(SweepCli, SecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
+  const pid_t pid = start_background(
+      dir_, {"sweep", "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:400",
+             "--threads", "1", "--no-plot", "--quiet", "--out", "L"});
+  ASSERT_GT(pid, 0);
+  const fs::path journal = dir_ / "L.partial" / "journal.csv";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (!fs::exists(journal) || count_lines(journal) < 1))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const RunResult r = slvs("sweep " + kScenarioArg +
+                           " --param controller.gain=0.5:3:400 --no-plot --quiet --resume --out L");
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the first sweep ended before the second started";
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is in use by another running process"), std::string::npos) << r.err;
+}
+
+TEST_F(SweepCli, ResumeWithoutJournalStartsAfresh) {
+  const RunResult r = slvs("sweep " + kScenarioArg +
+                           " --param controller.gain=1:2:2 --resume --no-plot --quiet --out R");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(lines(read(dir_ / "R" / "sweep.csv")).size(), 3u);
+  EXPECT_EQ(read_json("R/summary.json")["timing"]["resumed"], 0);
+}
+
+}  // namespace

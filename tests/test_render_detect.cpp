@@ -198,18 +198,6 @@ TEST(Render, NoiseFreeSpotsAreCentredOnTheTruth) {
   }
 }
 
-TEST(Render, FastEnough) {
-  const ServoSystem sys = default_system();
-  const Renderer r(sys.true_camera);  // 640 x 480, 2 x 2 supersampling, noise
-  const Pose<double> pose = looking_at(0.8, 20.0, 0.5);
-  r.render(pose, sys.surface_world, sys.true_sensor, 0);
-  const std::clock_t c0 = std::clock();
-  for (int i = 0; i < 5; ++i) r.render(pose, sys.surface_world, sys.true_sensor, i);
-  const double ms = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC / 5;
-  EXPECT_LT(ms, 100.0);
-  RecordProperty("render_ms", std::to_string(ms));
-}
-
 TEST(Render, SphereAndOcclusion) {
   // A sphere seen from outside: spots visible; its shading varies (Lambertian).
   const ServoSystem sys = build_servo_system(

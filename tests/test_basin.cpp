@@ -19,6 +19,8 @@
 #include <slvs/analysis/basin.hpp>
 #include <slvs/sim/scenario_toml.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -261,70 +263,17 @@ TEST(BasinPlant, PlanarAgreesWithFullPose) {
 
 // ----------------------------------------------------------------------------- command line
 
-const std::string kDefaultScenario = std::string(SLVS_SOURCE_DIR) + "/scenarios/default.toml";
+using namespace slvs::testing;
+const std::string& kDefaultScenario = default_scenario_path();
 
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class BasinCli : public ::testing::Test {
+class BasinCli : public CliFixture {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    dir_ =
-        fs::temp_directory_path() / ("slvs_test_basin_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-  RunResult slvs(const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = "cd " + sh_quote(dir_.string()) + " && " +
-                                sh_quote(SLVS_EXECUTABLE) + " " + args + " >" +
-                                sh_quote(out.string()) + " 2>" + sh_quote(err.string());
-    const int status = std::system(command.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read(out);
-    r.err = read(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
   std::vector<std::string> entries() const {
     std::vector<std::string> found;
     for (const auto& e : fs::directory_iterator(dir_))
       found.push_back(e.path().filename().string());
     return found;
   }
-  fs::path dir_;
 };
 
 const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
@@ -336,9 +285,9 @@ TEST_F(BasinCli, OutputsWithADepthAxis) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* file : {"basin.csv", "summary.json", "scenario.toml", "basin.png"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "B" / file)) << file;
-  const std::string png = read(dir_ / "B" / "basin.png");
+  const std::string png = read_text(dir_ / "B" / "basin.png");
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-  const auto rows = lines(read(dir_ / "B" / "basin.csv"));
+  const auto rows = lines(read_text(dir_ / "B" / "basin.csv"));
   ASSERT_EQ(rows.size(), 51u);
   EXPECT_EQ(rows[0],
             "index,tilt_x_deg,tilt_y_deg,depth,class,reason,detail,t_converged,t_final,"
@@ -364,7 +313,7 @@ TEST_F(BasinCli, OutputsWithADepthAxis) {
   // The centre start converges at both depths.
   EXPECT_EQ(slvs::csv_split(rows[1 + 12])[4], "converged");
   EXPECT_EQ(slvs::csv_split(rows[1 + 37])[4], "converged");
-  const nlohmann::json summary = nlohmann::json::parse(read(dir_ / "B" / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "B" / "summary.json"));
   EXPECT_EQ(summary["plant"], "planar");
   EXPECT_EQ(summary["points"], 50);
   int total = 0;
@@ -382,8 +331,8 @@ TEST_F(BasinCli, ByteIdenticalForAnyThreadCountAndParamsAsAxes) {
                            " --param controller.gain=-1:1.5:2 --no-plot --quiet";
   ASSERT_EQ(slvs(args + " --threads 1 --out T1").exit_code, 0);
   ASSERT_EQ(slvs(args + " --threads 2 --out T2").exit_code, 0);
-  const std::string t1 = read(dir_ / "T1" / "basin.csv");
-  EXPECT_EQ(t1, read(dir_ / "T2" / "basin.csv"));
+  const std::string t1 = read_text(dir_ / "T1" / "basin.csv");
+  EXPECT_EQ(t1, read_text(dir_ / "T2" / "basin.csv"));
   const auto rows = lines(t1);
   ASSERT_EQ(rows.size(), 25u);
   EXPECT_NE(rows[0].find(",depth,controller.gain,class,"), std::string::npos) << rows[0];
@@ -400,7 +349,7 @@ TEST_F(BasinCli, FullPoseFlag) {
            " --grid tilt_x=0:30:2 --grid tilt_y=0:0:1 --full-pose --no-plot --out F");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("full_pose plant"), std::string::npos) << r.out;
-  const nlohmann::json summary = nlohmann::json::parse(read(dir_ / "F" / "summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "F" / "summary.json"));
   EXPECT_EQ(summary["plant"], "full_pose");
   EXPECT_EQ(summary["counts"]["class"]["converged"], 2);
 }

@@ -15,89 +15,17 @@
 
 #include <slvs/sim/scenario_toml.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
+using namespace slvs::testing;
+const std::string& kDefaultScenario = default_scenario_path();
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> split(const std::string& line, char sep = ',') {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, sep)) out.push_back(cell);
-  if (!line.empty() && line.back() == sep) out.push_back("");
-  return out;
-}
-
-const std::string kDefaultScenario = std::string(SLVS_SOURCE_DIR) + "/scenarios/default.toml";
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class CliTest : public ::testing::Test {
+class CliTest : public CliFixture {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    dir_ = fs::temp_directory_path() / ("slvs_test_cli_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-
-  // Runs `slvs <args>` (shell syntax) in dir_, with optional environment assignments.
-  RunResult slvs(const std::string& args, const std::string& env = "") const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = "cd " + sh_quote(dir_.string()) + " && " + env + " " +
-                                sh_quote(SLVS_EXECUTABLE) + " " + args + " >" +
-                                sh_quote(out.string()) + " 2>" + sh_quote(err.string());
-    const int status = std::system(command.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read(out);
-    r.err = read(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-
   // Entries of dir_ whose names mark staging leftovers.
   std::vector<std::string> leftovers() const {
     std::vector<std::string> found;
@@ -109,13 +37,11 @@ class CliTest : public ::testing::Test {
     return found;
   }
 
-  json read_json(const fs::path& p) const { return json::parse(read(dir_ / p)); }
-
-  fs::path dir_;
+  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
 };
 
 void expect_png(const fs::path& p) {
-  const std::string png = read(p);
+  const std::string png = read_text(p);
   ASSERT_GE(png.size(), 8u) << p;
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
 }
@@ -200,7 +126,7 @@ TEST_F(CliTest, SimulateDiscreteCsv) {
   EXPECT_EQ(summary["mode"], "discrete");
   EXPECT_EQ(summary["feature_set"], "decoupled");
 
-  const auto rows = lines(read(dir_ / "sim" / "trajectory.csv"));
+  const auto rows = lines(read_text(dir_ / "sim" / "trajectory.csv"));
   ASSERT_GE(rows.size(), 2u);
   const std::vector<std::string> expected{
       "t",       "px",      "py",       "pz",     "rx",      "ry",      "rz",      "alpha",
@@ -243,7 +169,7 @@ TEST_F(CliTest, SimulatePlanarHasNoPose) {
   EXPECT_EQ(summary["plant"], "planar");
   EXPECT_TRUE(summary["final_position"].is_null());
   EXPECT_TRUE(summary["final_rotation_deg"].is_null());
-  const auto rows = lines(read(dir_ / "planar" / "trajectory.csv"));
+  const auto rows = lines(read_text(dir_ / "planar" / "trajectory.csv"));
   ASSERT_GE(rows.size(), 2u);
   const auto cells = split(rows[1]);
   for (int c = 1; c <= 6; ++c) EXPECT_EQ(cells[c], "") << c;
@@ -262,7 +188,7 @@ TEST_F(CliTest, SpotLostIsAnOutcomeNotAnError) {
   EXPECT_EQ(summary["reason"], "spot_lost");
   EXPECT_NE(summary["detail"].get<std::string>().find("spot"), std::string::npos);
   EXPECT_TRUE(summary["final_error_norm"].is_null());  // no features at the last sample
-  const auto rows = lines(read(dir_ / "lost" / "trajectory.csv"));
+  const auto rows = lines(read_text(dir_ / "lost" / "trajectory.csv"));
   EXPECT_EQ(rows.size() - 1, summary["samples"].get<std::size_t>());
   const auto last = split(rows.back());
   EXPECT_EQ(last[10], "");  // s_alpha: not measurable
@@ -359,10 +285,10 @@ initial_rotation_deg = [0.0, 0.0, 0.0]
 )";
 
 TEST_F(CliTest, BadInputsFailCleanly) {
-  write(dir_ / "malformed.toml", "[camera\nfx = 800.0\n");
-  write(dir_ / "parallel.toml", kParallelLaser);
-  write(dir_ / "behind.toml", kBehindCamera);
-  write(dir_ / "no_matplotlib.sh", "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n");
+  write_text(dir_ / "malformed.toml", "[camera\nfx = 800.0\n");
+  write_text(dir_ / "parallel.toml", kParallelLaser);
+  write_text(dir_ / "behind.toml", kBehindCamera);
+  write_text(dir_ / "no_matplotlib.sh", "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n");
   fs::permissions(dir_ / "no_matplotlib.sh", fs::perms::owner_all);
   const std::string sim = "simulate --scenario " + sh_quote(kDefaultScenario);
   const std::vector<BadCase> cases{
@@ -415,8 +341,8 @@ TEST_F(CliTest, BadInputsFailCleanly) {
 
 TEST_F(CliTest, ExistingOutputReplacedOnlyOnSuccess) {
   fs::create_directories(dir_ / "out" / "sub");
-  write(dir_ / "out" / "marker.txt", "old");
-  write(dir_ / "out" / "sub" / "old.txt", "old");
+  write_text(dir_ / "out" / "marker.txt", "old");
+  write_text(dir_ / "out" / "sub" / "old.txt", "old");
   const std::string sim =
       "simulate --scenario " + sh_quote(kDefaultScenario) + " --set simulation.t_final=0.5";
 
@@ -426,7 +352,7 @@ TEST_F(CliTest, ExistingOutputReplacedOnlyOnSuccess) {
   // Fails after staging (plot).
   r = slvs(sim + " --plot --out out", "SLVS_PYTHON=/bin/false");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(read(dir_ / "out" / "marker.txt"), "old");
+  EXPECT_EQ(read_text(dir_ / "out" / "marker.txt"), "old");
   EXPECT_TRUE(fs::exists(dir_ / "out" / "sub" / "old.txt"));
   EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json"));
   EXPECT_TRUE(leftovers().empty());
@@ -441,10 +367,10 @@ TEST_F(CliTest, ExistingOutputReplacedOnlyOnSuccess) {
 }
 
 TEST_F(CliTest, OutputPathThatIsAFileIsAnError) {
-  write(dir_ / "file", "x");
+  write_text(dir_ / "file", "x");
   const RunResult r = slvs("demo --out file");
   expect_error_line(r, "not a directory");
-  EXPECT_EQ(read(dir_ / "file"), "x");
+  EXPECT_EQ(read_text(dir_ / "file"), "x");
   EXPECT_TRUE(leftovers().empty());
 }
 
@@ -463,7 +389,7 @@ TEST_F(CliTest, PlotCommandRewritesPlot) {
 TEST_F(CliTest, EmbeddedPlotScriptMatchesSource) {
   const RunResult r = slvs("plot --print-script");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string source = read(fs::path(SLVS_SOURCE_DIR) / "apps" / "plot_trajectory.py");
+  const std::string source = read_text(fs::path(SLVS_SOURCE_DIR) / "apps" / "plot_trajectory.py");
   ASSERT_FALSE(source.empty());
   EXPECT_TRUE(r.out == source)
       << "the embedded script (cmake/SlvsEmbedText.cmake) differs from apps/plot_trajectory.py";

@@ -16,6 +16,8 @@
 #include <slvs/sim/image_loop.hpp>
 #include <slvs/sim/scenario_toml.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace slvs {
 namespace {
 
@@ -222,60 +224,27 @@ TEST(ImageLoop, BadInput) {
 
 // ---- The commands. ----
 
-struct CommandRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class ImageCommands : public ::testing::Test {
+class ImageCommands : public slvs::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("slvs_test_image_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  CommandRun run(const std::string& args) {
-    const std::string cmd =
-        "cd '" + dir_.string() + "' && '" + SLVS_EXECUTABLE + "' " + args + " >out.txt 2>err.txt";
-    const int status = std::system(cmd.c_str());
-    CommandRun r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(dir_ / "out.txt");
-    r.err = read_file(dir_ / "err.txt");
-    fs::remove(dir_ / "out.txt");
-    fs::remove(dir_ / "err.txt");
-    return r;
-  }
+  slvs::testing::RunResult run(const std::string& args) const { return slvs(args); }
   std::vector<std::string> entries() const {
     std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
     return names;
   }
-  fs::path dir_;
-  const std::string scenario_ = std::string(SLVS_SOURCE_DIR) + "/scenarios/default.toml";
+  const std::string scenario_ = slvs::testing::default_scenario_path();
 };
 
 TEST_F(ImageCommands, RenderWritesAFrame) {
-  const CommandRun r = run("render --scenario '" + scenario_ + "' --out frame.png");
-  ASSERT_EQ(r.code, 0) << r.err;
+  const auto r = run("render --scenario '" + scenario_ + "' --out frame.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const cv::Mat img = cv::imread((dir_ / "frame.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(img.type(), CV_8UC1);
   EXPECT_EQ(img.cols, 640);
   EXPECT_EQ(img.rows, 480);
   EXPECT_NE(r.out.find("spot 1: visible        (394.391, 240.000) px"), std::string::npos) << r.out;
-  const CommandRun a = run("render --scenario '" + scenario_ + "' --out annotated.png --annotate");
-  ASSERT_EQ(a.code, 0) << a.err;
+  const auto a = run("render --scenario '" + scenario_ + "' --out annotated.png --annotate");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_NE(a.out.find("detection: every spot detected"), std::string::npos) << a.out;
   EXPECT_EQ(cv::imread((dir_ / "annotated.png").string(), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
 }
@@ -288,8 +257,8 @@ TEST_F(ImageCommands, RenderErrorsLeaveNothing) {
            "render --scenario '" + scenario_ + "' --out no/such/dir/frame.png",
            "render --scenario '" + scenario_ +
                "' --out frame.png --set 'task.initial_position=[0,0,1]'"}) {
-    const CommandRun r = run(args);
-    EXPECT_EQ(r.code, 2) << args;
+    const auto r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(r.err.rfind("slvs: error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(entries().empty()) << args;
@@ -297,21 +266,21 @@ TEST_F(ImageCommands, RenderErrorsLeaveNothing) {
 }
 
 TEST_F(ImageCommands, ValidateWritesEveryOutput) {
-  const CommandRun r = run("validate --scenario '" + scenario_ +
-                           "' --out v --frames 2 --set simulation.t_final=0.4");
-  ASSERT_EQ(r.code, 0) << r.err;
+  const auto r = run("validate --scenario '" + scenario_ +
+                     "' --out v --frames 2 --set simulation.t_final=0.4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* name :
        {"validate.csv", "summary.json", "scenario.toml", "spot_error.png",
         "trajectory_difference.png", "error_norm.png", "frame_00000.png", "frame_00010.png"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "v" / name)) << name;
-  const auto summary = nlohmann::json::parse(read_file(dir_ / "v" / "summary.json"));
+  const auto summary = nlohmann::json::parse(slvs::testing::read_text(dir_ / "v" / "summary.json"));
   EXPECT_EQ(summary["frames"], 11);
   EXPECT_EQ(summary["image_loop"]["reason"], "time_limit");
   EXPECT_EQ(summary["analytic_loop"]["reason"], "time_limit");
   EXPECT_EQ(summary["wrong_associations"], 0);
   EXPECT_LT(summary["spot_error_px"]["rms"].get<double>(), 0.05);
   EXPECT_LT(summary["final_difference"]["position_mm"].get<double>(), 1.0);
-  const std::string csv = read_file(dir_ / "v" / "validate.csv");
+  const std::string csv = slvs::testing::read_text(dir_ / "v" / "validate.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 12);
   EXPECT_EQ(csv.rfind("frame,t,px,py,pz,rx,ry,rz,ref_px", 0), 0u);
   EXPECT_NE(r.out.find("outputs: v/ (validate.csv"), std::string::npos) << r.out;
@@ -325,8 +294,8 @@ TEST_F(ImageCommands, ValidateErrorsLeaveNothing) {
            "validate --scenario '" + scenario_ + "' --out v --supersampling 0",
            "validate --scenario '" + scenario_ + "' --out v --frames -1",
            "validate --scenario '" + scenario_ + "' --out v --set simulation.period=-0.1"}) {
-    const CommandRun r = run(args);
-    EXPECT_EQ(r.code, 2) << args;
+    const auto r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(r.err.rfind("slvs: error: ", 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(entries().empty()) << args;

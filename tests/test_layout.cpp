@@ -19,6 +19,8 @@
 #include <slvs/sim/scenario_toml.hpp>
 #include <slvs/sim/simulate.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace slvs {
 namespace {
 
@@ -312,51 +314,9 @@ TEST(Layout, ClosedLoopOnTheOptimisedLayout) {
 // ---------------------------------------------------------------------------------------------
 // The CLI.
 
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+using namespace slvs::testing;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-class LayoutCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("slvs_test_layout_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-  CliRun slvs(const std::string& args) const {
-    const fs::path out = dir_ / ".out", err = dir_ / ".err";
-    const std::string cmd = "cd " + sh_quote(dir_.string()) + " && " + sh_quote(SLVS_EXECUTABLE) +
-                            " " + args + " >" + sh_quote(out.string()) + " 2>" +
-                            sh_quote(err.string());
-    const int status = std::system(cmd.c_str());
-    CliRun r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read(out);
-    r.err = read(err);
-    return r;
-  }
-  fs::path dir_;
-};
+class LayoutCli : public CliFixture {};
 
 // The problem a report.json describes (its settings), to re-evaluate a layout independently.
 LayoutProblem problem_of(const json& report, const Scenario& scenario) {
@@ -387,13 +347,13 @@ LayoutProblem problem_of(const json& report, const Scenario& scenario) {
 }
 
 TEST_F(LayoutCli, OptimiseWritesAReproducibleLayoutThatSimulatesAndSweeps) {
-  CliRun r = slvs("optimise --scenario " + sh_quote(kDefaultScenario) +
-                  " --objective conditioning --objective noise=0.01 --seed 2 --out opt --quiet");
-  ASSERT_EQ(r.code, 0) << r.err;
+  RunResult r = slvs("optimise --scenario " + sh_quote(kDefaultScenario) +
+                     " --objective conditioning --objective noise=0.01 --seed 2 --out opt --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   for (const char* f : {"layout.toml", "report.json", "layout.png"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "opt" / f)) << f;
-  const json report = json::parse(read(dir_ / "opt/report.json"));
+  const json report = json::parse(read_text(dir_ / "opt/report.json"));
   EXPECT_EQ(report["features"], "points");
   EXPECT_TRUE(report["best"]["constraint_margins"]["feasible"].get<bool>());
   EXPECT_LE(report["best"]["objective"].get<double>(),
@@ -423,8 +383,8 @@ TEST_F(LayoutCli, OptimiseWritesAReproducibleLayoutThatSimulatesAndSweeps) {
 
   // slvs simulate accepts it and converges.
   r = slvs("simulate --scenario opt/layout.toml --out sim");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const json summary = json::parse(read(dir_ / "sim/summary.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json summary = json::parse(read_text(dir_ / "sim/summary.json"));
   EXPECT_TRUE(summary["converged"].get<bool>());
   EXPECT_EQ(summary["feature_set"], "points");
 
@@ -434,8 +394,8 @@ TEST_F(LayoutCli, OptimiseWritesAReproducibleLayoutThatSimulatesAndSweeps) {
       "sweep --scenario opt/layout.toml --param 'errors.sensor_rotation_deg[0]=-0.2:0.2:3' "
       "--param 'errors.u0_offset=-2:2:3' --set 'task.desired=\"model\"' --out sweep "
       "--no-plot --quiet --threads 1");
-  ASSERT_EQ(r.code, 0) << r.err;
-  std::istringstream csv(read(dir_ / "sweep/sweep.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream csv(read_text(dir_ / "sweep/sweep.csv"));
   std::string header, line;
   std::getline(csv, header);
   auto split = [](const std::string& s) {
@@ -480,8 +440,8 @@ TEST_F(LayoutCli, ErrorsAreOneLineWithExitTwoAndNoOutputs) {
       {"", "--objective is required"},
   };
   for (const auto& [args, what] : cases) {
-    const CliRun r = slvs(base + args);
-    EXPECT_EQ(r.code, 2) << args;
+    const RunResult r = slvs(base + args);
+    EXPECT_EQ(r.exit_code, 2) << args;
     std::istringstream in(r.err);
     std::vector<std::string> lines;
     for (std::string l; std::getline(in, l);) lines.push_back(l);

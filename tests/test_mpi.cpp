@@ -22,25 +22,15 @@
 
 #include <slvs/analysis/point_runner.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kDefaultScenario = std::string(SLVS_SOURCE_DIR) + "/scenarios/default.toml";
-
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using namespace slvs::testing;
+const std::string& kDefaultScenario = default_scenario_path();
 
 std::size_t occurrences(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -49,54 +39,25 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
 }
 
 std::size_t count_lines(const fs::path& p) {
-  const std::string text = read(p);
+  const std::string text = read_text(p);
   return std::size_t(std::count(text.begin(), text.end(), '\n'));
 }
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
 const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 ";
 
-class MpiTest : public ::testing::Test {
+class MpiTest : public CliFixture {
  protected:
   void SetUp() override {
     if (std::system("command -v mpirun >/dev/null 2>&1") != 0)
       GTEST_SKIP() << "mpirun is not installed (apt-get install openmpi-bin)";
     if (!slvs::mpi_compiled()) GTEST_SKIP() << "slvs was built without MPI (libopenmpi-dev)";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info->name();
-    for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    dir_ = fs::temp_directory_path() / ("slvs_test_mpi_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_, ec);
+    CliFixture::SetUp();
   }
 
-  // `prefix slvs args` in dir_ (prefix: "" or kMpirun).
+  // `prefix slvs args` in dir_ (prefix: "" or kMpirun), one OpenMP thread per process.
   RunResult run(const std::string& prefix, const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = "cd " + sh_quote(dir_.string()) + " && OMP_NUM_THREADS=1 " +
-                                prefix + sh_quote(SLVS_EXECUTABLE) + " " + args + " >" +
-                                sh_quote(out.string()) + " 2>" + sh_quote(err.string()) +
-                                " </dev/null";
-    const int status = std::system(command.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read(out);
-    r.err = read(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
+    return slvs(args, "OMP_NUM_THREADS=1 " + prefix);
   }
-
-  fs::path dir_;
 };
 
 const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
@@ -109,10 +70,10 @@ TEST_F(MpiTest, SweepTwoRanksMatchOneProcess) {
   ASSERT_EQ(one.exit_code, 0) << one.err;
   const RunResult two = run(kMpirun, args + " --threads 1 --out S2");
   ASSERT_EQ(two.exit_code, 0) << two.out << two.err;
-  const std::string csv = read(dir_ / "S1" / "sweep.csv");
+  const std::string csv = read_text(dir_ / "S1" / "sweep.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 25);
-  EXPECT_EQ(csv, read(dir_ / "S2" / "sweep.csv"));
-  const json summary = json::parse(read(dir_ / "S2" / "summary.json"));
+  EXPECT_EQ(csv, read_text(dir_ / "S2" / "sweep.csv"));
+  const json summary = json::parse(read_text(dir_ / "S2" / "summary.json"));
   EXPECT_EQ(summary["timing"]["processes"], 2);
   EXPECT_EQ(summary["timing"]["computed"], 24);
   // Only rank 0 reports: one summary on stdout, one final progress line on stderr.
@@ -130,7 +91,7 @@ TEST_F(MpiTest, MonteCarloTwoRanksMatchOneProcess) {
   ASSERT_EQ(run("", args + " --out M1").exit_code, 0);
   const RunResult two = run(kMpirun, args + " --out M2");
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  EXPECT_EQ(read(dir_ / "M1" / "sweep.csv"), read(dir_ / "M2" / "sweep.csv"));
+  EXPECT_EQ(read_text(dir_ / "M1" / "sweep.csv"), read_text(dir_ / "M2" / "sweep.csv"));
 }
 
 TEST_F(MpiTest, BasinTwoRanksMatchOneProcess) {
@@ -139,9 +100,9 @@ TEST_F(MpiTest, BasinTwoRanksMatchOneProcess) {
   ASSERT_EQ(run("", args + " --threads 2 --out B1").exit_code, 0);
   const RunResult two = run(kMpirun, args + " --threads 1 --out B2");
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  const std::string csv = read(dir_ / "B1" / "basin.csv");
+  const std::string csv = read_text(dir_ / "B1" / "basin.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);
-  EXPECT_EQ(csv, read(dir_ / "B2" / "basin.csv"));
+  EXPECT_EQ(csv, read_text(dir_ / "B2" / "basin.csv"));
   EXPECT_EQ(occurrences(two.out, "basin 'default'"), 1u) << two.out;
 }
 
@@ -187,11 +148,11 @@ TEST_F(MpiTest, ResumeUnderMpiOfAnInterruptedRun) {
       "sweep " + kScenarioArg + " --param controller.gain=0.5:3:200 --threads 1 --no-plot --quiet";
   const RunResult resumed = run(kMpirun, args + " --resume --out K");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  const json summary = json::parse(read(dir_ / "K" / "summary.json"));
+  const json summary = json::parse(read_text(dir_ / "K" / "summary.json"));
   EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), journaled);
   EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
   ASSERT_EQ(run("", args + " --out U").exit_code, 0);
-  EXPECT_EQ(read(dir_ / "K" / "sweep.csv"), read(dir_ / "U" / "sweep.csv"));
+  EXPECT_EQ(read_text(dir_ / "K" / "sweep.csv"), read_text(dir_ / "U" / "sweep.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "K.partial"));
 }
 

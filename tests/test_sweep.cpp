@@ -24,6 +24,8 @@
 #include <slvs/analysis/sweep.hpp>
 #include <slvs/sim/scenario_toml.hpp>
 
+#include "cli_fixture.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -244,63 +246,10 @@ TEST(RunPoints, RowsInIndexOrderWhateverTheThreads) {
 
 // ----------------------------------------------------------------------------- command line
 
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+using namespace slvs::testing;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class SweepCli : public ::testing::Test {
+class SweepCli : public CliFixture {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-    for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    dir_ =
-        fs::temp_directory_path() / ("slvs_test_sweep_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
-
-  RunResult slvs(const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = "cd " + sh_quote(dir_.string()) + " && " +
-                                sh_quote(SLVS_EXECUTABLE) + " " + args + " >" +
-                                sh_quote(out.string()) + " 2>" + sh_quote(err.string());
-    const int status = std::system(command.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read(out);
-    r.err = read(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-
   // Everything in dir_ except the named entries.
   std::vector<std::string> entries_except(const std::set<std::string>& keep) const {
     std::vector<std::string> found;
@@ -309,13 +258,11 @@ class SweepCli : public ::testing::Test {
     return found;
   }
 
-  json read_json(const fs::path& p) const { return json::parse(read(dir_ / p)); }
-
-  fs::path dir_;
+  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
 };
 
 void expect_png(const fs::path& p) {
-  const std::string png = read(p);
+  const std::string png = read_text(p);
   ASSERT_GE(png.size(), 8u) << p;
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
 }
@@ -328,7 +275,7 @@ TEST_F(SweepCli, OneParameterOutputs) {
   for (const char* file : {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"})
     EXPECT_TRUE(fs::is_regular_file(dir_ / "S" / file)) << file;
   expect_png(dir_ / "S" / "sweep.png");
-  const auto rows = lines(read(dir_ / "S" / "sweep.csv"));
+  const auto rows = lines(read_text(dir_ / "S" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0],
             "index,controller.gain,outcome,message,eq_kind,eq_tilt_deg,eq_depth,eq_tilt_error_deg,"
@@ -364,7 +311,7 @@ TEST_F(SweepCli, HeatMapsCurvesAndMonteCarloPlots) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
   expect_png(dir_ / "H" / "sweep.png");
-  EXPECT_EQ(lines(read(dir_ / "H" / "sweep.csv")).size(), 10u);
+  EXPECT_EQ(lines(read_text(dir_ / "H" / "sweep.csv")).size(), 10u);
   r = slvs("sweep " + kScenarioArg +
            " --param controller.gain=0.5:2:2 --param errors.u0_offset=-5:5:2 "
            "--param errors.v0_offset=0:3:2 --out C --quiet");
@@ -389,10 +336,10 @@ TEST_F(SweepCli, ByteIdenticalForAnyThreadCount) {
   ASSERT_EQ(slvs(grid + " --threads 1 --out G1").exit_code, 0);
   ASSERT_EQ(slvs(grid + " --threads 2 --out G2").exit_code, 0);
   ASSERT_EQ(slvs(grid + " --threads 3 --out G3").exit_code, 0);
-  const std::string g1 = read(dir_ / "G1" / "sweep.csv");
+  const std::string g1 = read_text(dir_ / "G1" / "sweep.csv");
   EXPECT_EQ(lines(g1).size(), 13u);
-  EXPECT_EQ(g1, read(dir_ / "G2" / "sweep.csv"));
-  EXPECT_EQ(g1, read(dir_ / "G3" / "sweep.csv"));
+  EXPECT_EQ(g1, read_text(dir_ / "G2" / "sweep.csv"));
+  EXPECT_EQ(g1, read_text(dir_ / "G3" / "sweep.csv"));
 
   const std::string mc = "sweep " + kScenarioArg +
                          " --param controller.gain=0.6:1.8 --param errors.u0_offset=-8:8"
@@ -400,9 +347,9 @@ TEST_F(SweepCli, ByteIdenticalForAnyThreadCount) {
   ASSERT_EQ(slvs(mc + " --seed 11 --threads 1 --out M1").exit_code, 0);
   ASSERT_EQ(slvs(mc + " --seed 11 --threads 2 --out M2").exit_code, 0);
   ASSERT_EQ(slvs(mc + " --seed 12 --threads 2 --out M3").exit_code, 0);
-  const std::string m1 = read(dir_ / "M1" / "sweep.csv");
-  EXPECT_EQ(m1, read(dir_ / "M2" / "sweep.csv"));
-  EXPECT_NE(m1, read(dir_ / "M3" / "sweep.csv"));
+  const std::string m1 = read_text(dir_ / "M1" / "sweep.csv");
+  EXPECT_EQ(m1, read_text(dir_ / "M2" / "sweep.csv"));
+  EXPECT_NE(m1, read_text(dir_ / "M3" / "sweep.csv"));
   // The drawn values are those of monte_carlo_values.
   const std::vector<ParamRange> boxes{{"controller.gain", 0.6, 1.8, 0},
                                       {"errors.u0_offset", -8, 8, 0}};
@@ -467,7 +414,7 @@ pid_t start_background(const fs::path& dir, const std::vector<std::string>& args
 }
 
 std::size_t count_lines(const fs::path& p) {
-  const std::string text = read(p);
+  const std::string text = read_text(p);
   return std::size_t(std::count(text.begin(), text.end(), '\n'));
 }
 
@@ -529,12 +476,12 @@ TEST_F(SweepCli, ResumeAfterSigkillGivesTheUninterruptedResult) {
   EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
 
   ASSERT_EQ(slvs(base_command + " --out U").exit_code, 0);
-  const std::string resumed = read(dir_ / "K" / "sweep.csv");
+  const std::string resumed = read_text(dir_ / "K" / "sweep.csv");
   const auto rows = lines(resumed);
   ASSERT_EQ(rows.size(), points + 1);
   for (std::size_t i = 0; i < points; ++i)
     EXPECT_EQ(rows[i + 1].substr(0, rows[i + 1].find(',')), std::to_string(i));
-  EXPECT_EQ(resumed, read(dir_ / "U" / "sweep.csv"));
+  EXPECT_EQ(resumed, read_text(dir_ / "U" / "sweep.csv"));
 }
 
 TEST_F(SweepCli, SecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
@@ -561,7 +508,7 @@ TEST_F(SweepCli, ResumeWithoutJournalStartsAfresh) {
   const RunResult r = slvs("sweep " + kScenarioArg +
                            " --param controller.gain=1:2:2 --resume --no-plot --quiet --out R");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(lines(read(dir_ / "R" / "sweep.csv")).size(), 3u);
+  EXPECT_EQ(lines(read_text(dir_ / "R" / "sweep.csv")).size(), 3u);
   EXPECT_EQ(read_json("R/summary.json")["timing"]["resumed"], 0);
 }
 

@@ -14,6 +14,9 @@
 #   basin-<set>-calibration/  the same with fx = fy x 1.15, u0 + 20 px, v0 - 20 px
 # <set>: points, decoupled, robust for the sweeps; every feature set for the basins
 # (object_points on scenarios/object_points.toml, full-pose plant).
+#   curvature-concave_cylinder/     sweep: working distance 0.2..0.9 m inside a pipe of radius
+#                                   0.5 m (scenarios/concave_cylinder.toml), across Z0 = R
+#   basin-points-concave_cylinder/  basin in that pipe at Z0 = 0.4 m (full-pose plant)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -47,5 +50,13 @@ for set in plane3d points points_combination area_angles decoupled robust object
   echo "== basin, $set, calibration error" >&2
   "$slvs" basin "${base[@]}" "${calibration[@]}" --set simulation.t_final=60 --out "$here/basin-$set-calibration"
 done
+# Non-planar object: the concave pipe of scenarios/concave_cylinder.toml (R = 0.5 m), working
+# distance swept across the curvature limit Z0 = R, and its basin at Z0 = 0.4 m.
+echo "== curvature limit, concave cylinder" >&2
+"$slvs" sweep --scenario "$root/scenarios/concave_cylinder.toml" \
+  --param 'task.desired_depth=0.2:0.9:15' --out "$here/curvature-concave_cylinder"
+echo "== basin, points, concave cylinder" >&2
+"$slvs" basin --scenario "$root/scenarios/concave_cylinder.toml" --set simulation.t_final=60 \
+  --out "$here/basin-points-concave_cylinder"
 "$root/results/robustness/summarise.py" "$here" >"$here/summary.md.tmp"
 mv "$here/summary.md.tmp" "$here/summary.md"

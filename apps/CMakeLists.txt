@@ -8,3 +8,4 @@ slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/plot_trajectory.py slvs::cli::p
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/sweep_plot.py slvs::cli::sweep_plot_script)
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/basin_plot.py slvs::cli::basin_plot_script)
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/layout_plot.py slvs::cli::layout_plot_script)
+slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/certify_plot.py slvs::cli::certify_plot_script)

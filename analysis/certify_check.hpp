@@ -1,0 +1,51 @@
+// Independent re-verification of a servo certificate (certificate.json, docs/certify.md).
+//
+// A separate code path from the certifier (certify.cpp, certify_servo.cpp, interval_servo.cpp):
+// other interval arithmetic (MPFI: MPFR bounds with directed rounding, instead of
+// Boost.Interval), other enclosures (natural extension intersected with the mean-value form
+// g(z_c) + grad g(Z) (Z - z_c), grad g by forward-mode autodiff over MPFI intervals, instead of
+// first-order Taylor models), its own tree reader and positive-definiteness test. Only the loop
+// formulas (interval_servo_loop.hpp, the same model code the simulator runs) are shared.
+//
+// What it checks, from the certificate's scenario (rebuilt from scenario_toml), parameter box,
+// candidate (P, x*), levels c > eps, and the two partition trees:
+//   - each tree, read in preorder, tiles its root; the listed boxes equal the tree's leaves;
+//   - the shell root's parameter part is the parameter box; the local root's too, and its state
+//     part H lies inside the shell root's state part; V < c on H x P;
+//   - every shell leaf: outside (V > c), inner (V < eps and its states in H), decrease
+//     (dV/dt < 0, every validity margin > 0, and V > eps or its states in H); a leaf touching
+//     the state boundary of the root is outside;
+//   - every local leaf: the loop valid and -(P J + J' P)/2 positive definite (J = df/dx);
+//   - the equilibrium: with s* taught, x_d (the desired plane) lies in H (e(x_d; p) = 0 for all p
+//     by construction); certificates with s* from the model are refused (not supported).
+// A leaf that fails is bisected (widest relative dimension) up to max_depth levels; it passes
+// when all its pieces do (sound: the claims are pointwise). The quadratic candidate only.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace slvs {
+
+struct CheckOptions {
+  int max_depth = 6;                   // bisection levels for a leaf that fails as a whole
+  int threads = 0;                     // 0: OpenMP default
+  bool progress = false;               // lines on stderr
+  int max_failures = 10;               // failures listed
+  bool stop_at_first_failure = false;  // skip the remaining leaves after a failure
+};
+
+struct CheckResult {
+  bool ok = false;
+  std::vector<std::string> failures;  // one line each (the first max_failures)
+  long failed = 0;                    // leaves (or conditions) that failed
+  long shell_leaves = 0, local_leaves = 0;
+  long evaluations = 0;  // boxes evaluated, pieces included
+  double seconds = 0.0;
+};
+
+// Throws std::runtime_error (one line naming the field) for a malformed certificate.
+CheckResult check_certificate(const std::string& certificate_json,
+                              const CheckOptions& options = {});
+
+}  // namespace slvs

@@ -1,0 +1,114 @@
+// Certified regions of attraction of the planar servo loop (docs/certify.md).
+//
+// The claim a certificate makes: for every parameter p in the box (true intrinsics errors,
+// gain), every start x = (alpha, beta, gamma) (the true plane in the camera frame) of the root
+// box B with V(x; p) <= c converges to the equilibrium x*(p) under the reduced planar closed loop
+// (interval_servo.hpp), every spot staying valid on the way. With s* taught x*(p) = x_d, the
+// desired plane, for every p; with s* from the model x*(p) is proved to exist in a small box (a
+// fixed p, or a narrow box, is what makes sense then).
+//
+// Candidates:
+//   quadratic  V = (x - x*)' P (x - x*), P from the Lyapunov equation A' P + P A = -I of the
+//              linearisation A at (x*, p_centre) (optionally improved by NLopt: lyapunov.hpp);
+//   error      V = |e(x; p)|^2 = |s - s*|^2 (the feature error), with the same P for the local
+//              check near x*.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <slvs/analysis/certify.hpp>
+#include <slvs/analysis/interval_servo.hpp>
+
+namespace slvs {
+
+enum class CandidateKind { kQuadratic, kError };
+const char* to_string(CandidateKind kind);
+
+struct ServoCandidate {
+  CandidateKind kind = CandidateKind::kQuadratic;
+  Eigen::Matrix3d P = Eigen::Matrix3d::Identity();   // quadratic V; the local check's P (both)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // x* (centre of the parameter box)
+};
+
+struct ServoParameterRange {
+  ServoParameter parameter;
+  double lower = 0.0, upper = 0.0;
+};
+
+class ServoCertificationProblem : public CertificationProblem {
+ public:
+  ServoCertificationProblem(const ServoIntervalModel& model, Box parameters,
+                            ServoCandidate candidate, double safety);
+
+  int state_dim() const override { return 3; }
+  bool lyapunov_depends_on_parameters() const override {
+    return cand_.kind == CandidateKind::kError;
+  }
+  int param_dim() const override { return params_.dim(); }
+  Box param_box() const override { return params_; }
+  Box search_box() const override;
+  Box level_box(double c) const override;
+  Box inner_box(double eps) const override;
+  Interval lyapunov(const Box& z) override;
+  Shell shell(const Box& z) override;
+  Local local(const Box& z) override;
+  Point point(const Eigen::VectorXd& z) override;
+  Equilibrium equilibrium(const Box& region) override;
+
+  const ServoCandidate& candidate() const { return cand_; }
+
+ private:
+  const ServoBox& evaluate(const Box& z, bool jacobian);
+  Eigen::VectorXd undefined_hint(const Box& z);
+  const ServoIntervalModel& model_;
+  Box params_;
+  ServoCandidate cand_;
+  double safety_;
+  Eigen::Matrix3d P_error_;  // linearisation of V = |e|^2 (J_e' J_e), for its boxes
+  Box cached_box_;
+  ServoBox cached_;
+  bool have_cache_ = false;
+  bool cached_jacobian_ = false;
+};
+
+struct ServoCertifyOptions {
+  CandidateKind kind = CandidateKind::kQuadratic;
+  bool improve = false;  // improve the quadratic P by NLopt before certifying
+  CertifyOptions certify;
+};
+
+struct ServoCertificate {
+  std::string scenario_toml;  // the effective scenario (scenario_to_toml)
+  std::vector<ServoParameterRange> parameters;
+  ServoCandidate candidate;
+  Eigen::Matrix3d linearisation = Eigen::Matrix3d::Zero();  // A = df/dx at (x*, p_centre)
+  // How P was chosen: "lyapunov" (A' P + P A = -I at the centre), "robust_lyapunov" (a common
+  // Lyapunov function of the linearisations over the parameter box), "+improved" (NLopt volume).
+  std::string P_method;
+  double decay_rate = 0.0;    // worst (dV/dt)/V of the linearisations over the parameter box
+  double improve_gain = 1.0;  // estimated volume gain of the improved P (1: not improved)
+  CertifyResult result;
+  double seconds = 0.0;
+  long parameter_boxes = 0;  // distinct parameter boxes met (stage cache misses)
+};
+
+// Throws ServoError for scenarios or parameters the interval evaluation refuses.
+ServoCertificate certify_servo(const Scenario& scenario,
+                               const std::vector<ServoParameterRange>& parameters,
+                               const ServoCertifyOptions& options = {});
+
+// certificate.json (format "slvs-certificate-1", docs/certify.md section 6): every number needed
+// to re-evaluate the loop, doubles with 17 significant digits.
+std::string certificate_json(const ServoCertificate& certificate);
+
+// A camera pose (world-from-camera) at which the true plane in the camera frame is
+// x = (alpha, beta, gamma): the desired pose rotated by the smallest rotation taking the plane's
+// normal to the desired one, and translated along the world normal. Throws ServoError when
+// plane_in_camera does not give x back (to 1e-9).
+Pose<double> pose_for_plane(const ServoSystem& system, const Eigen::Vector3d& x);
+
+// The claim in one paragraph.
+std::string certificate_claim(const ServoCertificate& certificate);
+
+}  // namespace slvs

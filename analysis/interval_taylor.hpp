@@ -1,0 +1,210 @@
+// First-order Taylor models over FastInterval (docs/certify.md section 2.3).
+//
+// A box Z of z in R^D is mapped to normalised symbols t in [-1, 1]^D: z_k = m_k + h_k t_k. A
+// Taylor model u = (c, g, r) encloses a function u(z) on Z when, for every z in Z,
+//   u(z) in c + sum_k g_k t_k + r
+// (c, g_k, r intervals: c the value at the centre, g_k the first-order coefficients, r the
+// remainder). Sums are exact on the linear part; a product keeps c_a g_b + c_b g_a and bounds the
+// rest, (L_a + r_a)(L_b + r_b) + c_a r_b + c_b r_a, in r; the reciprocal, sqrt and atan use exact
+// second-order identities or the Lagrange remainder:
+//   1/a      = 1/c - (a - c)/c^2 + (a - c)^2 / (c^2 a),
+//   sqrt(a)  = sqrt(c) + (a - c)/(2 sqrt c) - (a - c)^2 / (2 sqrt(c) (sqrt(a) + sqrt(c))^2),
+//   atan(a)  = atan(c) + (a - c)/(1 + c^2) + atan''(xi) (a - c)^2 / 2,  atan''(x) = -2x/(1+x^2)^2,
+// with a over its range A (which must exclude 0 for 1/a, be > 0 for sqrt). First-order
+// dependencies (the symmetric spots of the cross, s and s*(p) sharing the parameters) then
+// cancel exactly, and the overestimation is quadratic in the box width instead of linear.
+//
+// Same contract as FastInterval: inside a RoundingGuard, in -frounding-math translation units.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <slvs/analysis/interval_fast.hpp>
+
+namespace slvs {
+
+template <int N>
+class TaylorModel {
+ public:
+  using FI = FastInterval;
+  FI c;
+  std::array<FI, N> g;
+  FI r;
+
+  TaylorModel() : c(0.0), r(0.0) { g.fill(FI(0.0)); }
+  TaylorModel(double v) : c(v), r(0.0) { g.fill(FI(0.0)); }       // NOLINT
+  TaylorModel(int v) : c(double(v)), r(0.0) { g.fill(FI(0.0)); }  // NOLINT
+  TaylorModel(const FI& v) : c(v), r(0.0) { g.fill(FI(0.0)); }    // NOLINT: a constant interval
+
+  // z_k over `range`: c = midpoint, g_k = a half-width covering the range.
+  static TaylorModel variable(const FI& range, int k) {
+    TaylorModel u;
+    const double m = range.mid();
+    const double h =
+        std::max((FI(range.upper()) - FI(m)).upper(), (FI(m) - FI(range.lower())).upper());
+    u.c = FI(m);
+    if (k >= 0 && k < N)
+      u.g[k] = FI(h);
+    else
+      u.c = range;
+    return u;
+  }
+
+  // The whole line (an undefined value).
+  static TaylorModel whole() {
+    TaylorModel u;
+    u.c = FI::whole();
+    return u;
+  }
+
+  // Sum of |g_k| (an upper bound).
+  FI linear_bound() const {
+    FI s(0.0);
+    for (int k = 0; k < N; ++k) s += FI(g[k].mag());
+    return FI(-s.upper(), s.upper());
+  }
+  // The enclosure of u over the box.
+  FI range() const { return c + linear_bound() + r; }
+  // u - c over the box (the linear part and the remainder).
+  FI deviation() const { return linear_bound() + r; }
+
+  TaylorModel& operator+=(const TaylorModel& o) { return *this = *this + o; }
+  TaylorModel& operator-=(const TaylorModel& o) { return *this = *this - o; }
+  TaylorModel& operator*=(const TaylorModel& o) { return *this = *this * o; }
+  TaylorModel& operator/=(const TaylorModel& o) { return *this = *this / o; }
+
+  friend TaylorModel operator+(const TaylorModel& a, const TaylorModel& b) {
+    TaylorModel u;
+    u.c = a.c + b.c;
+    for (int k = 0; k < N; ++k) u.g[k] = a.g[k] + b.g[k];
+    u.r = a.r + b.r;
+    return u;
+  }
+  friend TaylorModel operator-(const TaylorModel& a, const TaylorModel& b) {
+    TaylorModel u;
+    u.c = a.c - b.c;
+    for (int k = 0; k < N; ++k) u.g[k] = a.g[k] - b.g[k];
+    u.r = a.r - b.r;
+    return u;
+  }
+  friend TaylorModel operator-(const TaylorModel& a) {
+    TaylorModel u;
+    u.c = -a.c;
+    for (int k = 0; k < N; ++k) u.g[k] = -a.g[k];
+    u.r = -a.r;
+    return u;
+  }
+  friend TaylorModel operator+(const TaylorModel& a) { return a; }
+  friend TaylorModel operator*(const TaylorModel& a, const TaylorModel& b) {
+    TaylorModel u;
+    u.c = a.c * b.c;
+    bool a_const = true, b_const = true;
+    for (int k = 0; k < N; ++k) {
+      a_const = a_const && a.g[k].lower() == 0.0 && a.g[k].upper() == 0.0;
+      b_const = b_const && b.g[k].lower() == 0.0 && b.g[k].upper() == 0.0;
+    }
+    for (int k = 0; k < N; ++k) u.g[k] = a.c * b.g[k] + b.c * a.g[k];
+    if (a_const && b_const) {
+      u.r = a.c * b.r + b.c * a.r + a.r * b.r;
+    } else {
+      u.r = a.c * b.r + b.c * a.r + a.deviation() * b.deviation();
+    }
+    return u;
+  }
+  friend TaylorModel operator/(const TaylorModel& a, const TaylorModel& b) {
+    return a * reciprocal(b);
+  }
+  friend TaylorModel reciprocal(const TaylorModel& a) {
+    const FI A = a.range();
+    if (A.contains_zero() || a.c.contains_zero()) {
+      return undefined("reciprocal of a Taylor model holding 0");
+    }
+    TaylorModel u;
+    const FI c2 = square(a.c);
+    u.c = FI(1.0) / a.c;
+    for (int k = 0; k < N; ++k) u.g[k] = -a.g[k] / c2;
+    u.r = -a.r / c2 + square(a.deviation()) / (c2 * A);
+    return u;
+  }
+  friend TaylorModel sqrt(const TaylorModel& a) {
+    const FI A = a.range();
+    if (!(A.lower() > 0.0) || !(a.c.lower() > 0.0)) {
+      if (A.upper() < 0.0 || !(a.c.lower() > 0.0))
+        return undefined("square root of a Taylor model below 0");
+      // Range touching 0: fall back to the interval square root (no linear part).
+      TaylorModel u;
+      u.c = sqrt(FI(std::max(0.0, A.lower()), A.upper()));
+      return u;
+    }
+    TaylorModel u;
+    const FI s = sqrt(a.c);
+    const FI two_s = FI(2.0) * s;
+    u.c = s;
+    for (int k = 0; k < N; ++k) u.g[k] = a.g[k] / two_s;
+    u.r = a.r / two_s - square(a.deviation()) / (two_s * square(sqrt(A) + s));
+    return u;
+  }
+  friend TaylorModel square(const TaylorModel& a) {
+    TaylorModel u;
+    u.c = square(a.c);
+    for (int k = 0; k < N; ++k) u.g[k] = FI(2.0) * a.c * a.g[k];
+    u.r = FI(2.0) * a.c * a.r + square(a.deviation());
+    return u;
+  }
+  // atan with atan_c an enclosure of atan over c.
+  static TaylorModel atan_with(const TaylorModel& a, const FI& atan_c) {
+    const FI A = hull(a.range(), a.c);
+    TaylorModel u;
+    const FI d1 = FI(1.0) / (FI(1.0) + square(a.c));
+    const FI d2 = FI(-2.0) * A / square(FI(1.0) + square(A));  // atan'' over A
+    u.c = atan_c;
+    for (int k = 0; k < N; ++k) u.g[k] = a.g[k] * d1;
+    u.r = a.r * d1 + FI(0.5) * d2 * square(a.deviation());
+    return u;
+  }
+  // Identity of the representation (Eigen's generic code compares constants).
+  friend bool operator==(const TaylorModel& a, const TaylorModel& b) {
+    if (!(a.c == b.c) || !(a.r == b.r)) return false;
+    for (int k = 0; k < N; ++k)
+      if (!(a.g[k] == b.g[k])) return false;
+    return true;
+  }
+  friend bool operator!=(const TaylorModel& a, const TaylorModel& b) { return !(a == b); }
+
+ private:
+  static TaylorModel undefined(const char* why) {
+    interval_mark_undefined(why);
+    TaylorModel u;
+    u.c = FI::whole();
+    return u;
+  }
+};
+
+}  // namespace slvs
+
+namespace Eigen {
+template <int N>
+struct NumTraits<slvs::TaylorModel<N>> : GenericNumTraits<double> {
+  using Real = slvs::TaylorModel<N>;
+  using NonInteger = slvs::TaylorModel<N>;
+  using Nested = slvs::TaylorModel<N>;
+  using Literal = slvs::TaylorModel<N>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 8,
+    AddCost = 40,
+    MulCost = 120
+  };
+  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
+  static Real dummy_precision() { return Real(1e-12); }
+  static Real highest() { return Real(std::numeric_limits<double>::max()); }
+  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
+  static int digits10() { return std::numeric_limits<double>::digits10; }
+};
+}  // namespace Eigen

@@ -1,0 +1,53 @@
+// Certification of the decoupled set with L* and s* taught (analysis/certify_servo.hpp) under
+// a box of calibration errors: focal scales fx, fy in [1 - 0.1 s, 1 + 0.1 s], principal point
+// offsets u0, v0 in [-10 s, 10 s] px, s the fraction of the target box (s = 1: +-10 %,
+// +-10 px). Counters: boxes evaluated by the branch and bound (shell, local), leaves, the
+// level c (fixed at 0.005, so that the work, not the level, varies with the width), and
+// certified (1 / 0). Run: build/bench/bench_certify --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <slvs/analysis/certify_servo.hpp>
+
+namespace {
+
+using namespace slvs;
+
+void BM_CertifyDecoupled(benchmark::State& state) {
+  const double s = double(state.range(0)) / 1000.0;
+  Scenario scenario;
+  scenario.task.features = FeatureSetKind::kDecoupled;
+  scenario.task.desired = DesiredSource::kTaught;
+  scenario.controller.interaction = InteractionChoice::kDesired;
+  scenario.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
+  const std::vector<ServoParameterRange> box = {
+      {ServoParameter::kFxScale, 1 - 0.1 * s, 1 + 0.1 * s},
+      {ServoParameter::kFyScale, 1 - 0.1 * s, 1 + 0.1 * s},
+      {ServoParameter::kU0Offset, -10 * s, 10 * s},
+      {ServoParameter::kV0Offset, -10 * s, 10 * s}};
+  ServoCertifyOptions opt;
+  opt.certify.budget_seconds = 60;
+  opt.certify.level = 0.005;
+  ServoCertificate cert;
+  for (auto _ : state) cert = certify_servo(scenario, box, opt);
+  const CertifyResult& r = cert.result;
+  state.counters["width_fraction"] = s;
+  state.counters["certified"] = r.verdict == "certified" ? 1 : 0;
+  state.counters["level"] = r.level;
+  state.counters["shell_boxes"] = double(r.stats.shell_boxes);
+  state.counters["local_boxes"] = double(r.stats.local_boxes);
+  state.counters["leaves"] = double(r.stats.leaves);
+  state.counters["parameter_boxes"] = double(cert.parameter_boxes);
+}
+
+// s = 0.0125, 0.025, 0.05, 0.1 (x 1000), then the target s = 1 (refused: see
+// docs/certify.md).
+BENCHMARK(BM_CertifyDecoupled)
+    ->Arg(12)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+}  // namespace

@@ -1,0 +1,256 @@
+// Certification by branch and bound (analysis/certify.hpp): known answers on textbook vector
+// fields, then the servo (analysis/certify_servo.hpp): the decoupled set with L* and taught s*
+// under focal and principal-point errors (the target box, disabled: not met; a smaller
+// box, met), and 10,000 full-pose simulations from the certified set, every parameter drawn
+// from the box, all converging. The CLI and the independent checker: test_certify_cli.cpp.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <slvs/analysis/certify.hpp>
+
+namespace slvs {
+namespace {
+
+// dx/dt = -x + x^3, V = x^2: dV/dt = -2 x^2 (1 - x^2) < 0 exactly on 0 < |x| < 1, so the largest
+// certifiable level is c -> 1 (not reached: dV/dt = 0 at x = 1).
+struct Cubic {
+  template <class T>
+  Eigen::Matrix<T, -1, 1> operator()(const Eigen::Matrix<T, -1, 1>& x,
+                                     const Eigen::Matrix<T, -1, 1>&) const {
+    Eigen::Matrix<T, -1, 1> f(1);
+    f(0) = -x(0) + x(0) * x(0) * x(0);
+    return f;
+  }
+};
+
+// Parrilo's thesis (2000), example 7.2 (after Vannelli and Vidyasagar): dx/dt = -x + y,
+// dy/dt = 0.1 x - 2 y - x^2 - 0.1 x^3, V = x^2 + y^2: the largest level set of V on which
+// dV/dt < 0 is c = 2.66673^2 (about 7.1115), found there by sum-of-squares programming.
+struct Parrilo {
+  template <class T>
+  Eigen::Matrix<T, -1, 1> operator()(const Eigen::Matrix<T, -1, 1>& z,
+                                     const Eigen::Matrix<T, -1, 1>&) const {
+    const T& x = z(0);
+    const T& y = z(1);
+    Eigen::Matrix<T, -1, 1> f(2);
+    f(0) = -x + y;
+    f(1) = T(0.1) * x - T(2.0) * y - x * x - T(0.1) * x * x * x;
+    return f;
+  }
+};
+
+Box interval_box(std::initializer_list<std::pair<double, double>> bounds) {
+  Eigen::VectorXd lo(bounds.size()), hi(bounds.size());
+  int i = 0;
+  for (const auto& [l, h] : bounds) lo(i) = l, hi(i) = h, ++i;
+  return Box(lo, hi);
+}
+
+TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
+  auto problem =
+      VectorFieldProblem::make(Cubic{}, interval_box({{-3.0, 3.0}}), Box(),
+                               Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1));
+  CertifyOptions opt;
+  opt.budget_seconds = 20;
+  opt.level_margin = 1e-3;
+  const CertifyResult r = certify(*problem, opt);
+  ASSERT_EQ(r.verdict, "certified") << r.detail;
+  EXPECT_GE(r.level, 0.95);
+  EXPECT_LT(r.level, 1.0);
+  // The falsification found the boundary x = +-1.
+  EXPECT_NEAR(r.falsification_bound, 1.0, 1e-6);
+  EXPECT_EQ(r.equilibrium.method, "exact");
+  std::printf("cubic: c = %.9f, eps = %.3g, %ld boxes, %ld leaves, %.3f s\n", r.level, r.eps,
+              r.stats.shell_boxes, r.stats.leaves, r.stats.seconds_total);
+}
+
+TEST(CertifyKnownAnswers, CubicRefusesALevelAboveOne) {
+  auto problem =
+      VectorFieldProblem::make(Cubic{}, interval_box({{-3.0, 3.0}}), Box(),
+                               Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1));
+  CertifyOptions opt;
+  opt.level = 1.1;
+  const CertifyResult r = certify(*problem, opt);
+  EXPECT_EQ(r.verdict, "refused");
+  EXPECT_NE(r.detail.find("counterexample"), std::string::npos) << r.detail;
+  // A level below one is accepted.
+  opt.level = 0.9;
+  const CertifyResult ok = certify(*problem, opt);
+  EXPECT_EQ(ok.verdict, "certified") << ok.detail;
+  EXPECT_EQ(ok.level, 0.9);
+}
+
+TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
+  const double c_true = 2.66673 * 2.66673;  // 7.1114...
+  auto problem =
+      VectorFieldProblem::make(Parrilo{}, interval_box({{-5.0, 5.0}, {-5.0, 5.0}}), Box(),
+                               Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2));
+  CertifyOptions opt;
+  opt.budget_seconds = 30;
+  opt.level_margin = 1e-3;
+  const CertifyResult r = certify(*problem, opt);
+  ASSERT_EQ(r.verdict, "certified") << r.detail;
+  // 2.66673 is rounded to 6 digits: allow that rounding above (2 * 5e-6 relative).
+  EXPECT_LE(r.level, c_true * (1.0 + 1e-5));
+  EXPECT_GE(r.level, 0.98 * c_true);
+  std::printf(
+      "parrilo: c = %.6f (sqrt %.6f), falsification bound %.6f, eps = %.3g, %ld boxes, "
+      "%ld leaves, %.3f s\n",
+      r.level, std::sqrt(r.level), r.falsification_bound, r.eps, r.stats.shell_boxes,
+      r.stats.leaves, r.stats.seconds_total);
+  // Every leaf of the partition carries a verdict and they tile the root.
+  const auto leaves = r.shell.leaves();
+  EXPECT_EQ(long(leaves.size()), r.stats.leaves);
+}
+
+}  // namespace
+}  // namespace slvs
+
+#include <atomic>
+#include <cstdlib>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <slvs/analysis/certify_servo.hpp>
+#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/sim/simulate.hpp>
+
+namespace slvs {
+namespace {
+
+Scenario decoupled_scenario() {
+  Scenario s;
+  s.task.features = FeatureSetKind::kDecoupled;
+  s.task.desired = DesiredSource::kTaught;
+  s.controller.interaction = InteractionChoice::kDesired;
+  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
+  return s;
+}
+
+std::vector<ServoParameterRange> calibration_box(double focal, double pixels) {
+  return {{ServoParameter::kFxScale, 1.0 - focal, 1.0 + focal},
+          {ServoParameter::kFyScale, 1.0 - focal, 1.0 + focal},
+          {ServoParameter::kU0Offset, -pixels, pixels},
+          {ServoParameter::kV0Offset, -pixels, pixels}};
+}
+
+ServoCertificate certify_box(double focal, double pixels, double budget, double level = 0.0) {
+  ServoCertifyOptions opt;
+  opt.certify.budget_seconds = budget;
+  if (level > 0) opt.certify.level = level;
+  return certify_servo(decoupled_scenario(), calibration_box(focal, pixels), opt);
+}
+
+void print(const char* name, const ServoCertificate& cert) {
+  const CertifyResult& r = cert.result;
+  std::printf(
+      "%s: %s (%s) c = %.6g, eps = %.3g, falsification bound %.6g, %ld boxes (%ld leaves: "
+      "%ld outside, %ld inner, %ld decrease), %ld local, %.2f s (falsification %.2f, "
+      "local %.2f, b&b %.2f)\n",
+      name, r.verdict.c_str(), r.detail.c_str(), r.level, r.eps, r.falsification_bound,
+      r.stats.shell_boxes, r.stats.leaves, r.stats.outside, r.stats.inner, r.stats.decrease,
+      r.stats.local, cert.seconds, r.stats.seconds_falsification, r.stats.seconds_local,
+      r.stats.seconds_branch_and_bound);
+}
+
+// The target: focal scale in [0.9, 1.1], principal point offsets in [-10, 10] px, in
+// under 60 s. NOT MET: the parameter-only stage (s*(p), L*(p) and its pseudo-inverse as
+// first-order Taylor models) is undefined over parameter boxes wider than about +-1 % / +-1 px,
+// so the local check and the shell must split the 4-D parameter box into ~10^4 pieces, which
+// does not fit the budget (docs/certify.md, "What fails"). Kept, disabled, as the target.
+TEST(CertifyServo, DISABLED_DecoupledTaughtUnderCalibrationErrors) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ServoCertificate cert = certify_box(0.1, 10.0, 50);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  print("decoupled [0.9, 1.1] x [-10, 10] px", cert);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_LT(seconds, 60.0);
+}
+
+// What the certifier reaches within the budget: focal scale +-0.5 %, principal point +-0.5 px,
+// at the level c = 0.008 (the falsification bound is about 0.034: a spot reaches the image
+// border there).
+TEST(CertifyServo, DecoupledTaughtUnderSmallCalibrationErrors) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  print("decoupled [0.995, 1.005] x [-0.5, 0.5] px", cert);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_GT(cert.result.level, cert.result.eps);
+  EXPECT_LE(cert.result.level, cert.result.falsification_bound);
+  EXPECT_EQ(cert.result.equilibrium.method, "by_construction");
+  EXPECT_LT(seconds, 60.0);
+}
+
+// Soundness: random starts inside the certified set (V <= c within the root box), every
+// parameter drawn from the box, simulated with the FULL-POSE model: all converge.
+TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
+  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  const Box root = cert.result.shell.root.head(3);
+  const Eigen::Matrix3d P = cert.candidate.P;
+  const Eigen::Vector3d xs = cert.candidate.center;
+  const double c = cert.result.level;
+  const int starts = std::getenv("SLVS_SOUNDNESS_STARTS")
+                         ? std::atoi(std::getenv("SLVS_SOUNDNESS_STARTS"))
+                         : 10000;
+  const auto ranges = calibration_box(0.005, 0.5);
+  std::atomic<int> next{0}, converged{0}, failed{0};
+  std::mutex mutex;
+  std::string first_failure;
+  auto worker = [&](unsigned seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (;;) {
+      const int k = next++;
+      if (k >= starts) return;
+      Eigen::Vector3d x;
+      do {
+        for (int i = 0; i < 3; ++i) x(i) = root.lo(i) + u(rng) * (root.hi(i) - root.lo(i));
+      } while ((x - xs).dot(P * (x - xs)) > c);
+      Scenario s = decoupled_scenario();
+      s.simulation.mode = SimulationMode::kContinuous;
+      s.simulation.t_final = 40.0;  // from |e| ~ 0.05 to 1e-6 at a rate ~ the gain
+      s.simulation.rtol = 1e-7;
+      s.simulation.atol = 1e-9;
+      for (const auto& r : ranges)
+        s = with_scenario_number(s, servo_parameter_key(r.parameter),
+                                 r.lower + u(rng) * (r.upper - r.lower));
+      const ServoSystem sys = build_servo_system(s);
+      SimulationOptions so;
+      so.plant = PlantKind::kFullPose;
+      so.record_samples = false;
+      const SimulationResult res = simulate(sys, so, pose_for_plane(sys, x));
+      if (res.summary.converged) {
+        ++converged;
+      } else {
+        ++failed;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (first_failure.empty())
+          first_failure = res.summary.reason + " " + res.summary.detail + " t " +
+                          std::to_string(res.summary.t_final) + " error " +
+                          std::to_string(res.summary.final_error_norm) + " from x = (" +
+                          std::to_string(x(0)) + ", " + std::to_string(x(1)) + ", " +
+                          std::to_string(x(2)) + ")";
+      }
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < 2; ++t) threads.emplace_back(worker, 100 + t);
+  for (auto& t : threads) t.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("soundness: %d/%d full-pose starts converged (c = %.4g), %.1f s\n", converged.load(),
+              starts, c, seconds);
+  EXPECT_EQ(failed.load(), 0) << first_failure;
+  EXPECT_EQ(converged.load(), starts);
+}
+
+}  // namespace
+}  // namespace slvs

@@ -1,0 +1,101 @@
+// slvs certify and slvs check-certificate from the command line (apps/cmd_certify.cpp): bad
+// input is one line naming the option, exit 2, nothing written; a certificate passes the
+// independent checker, and tampering with a box or with the level makes it fail.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+using namespace slvs::testing;
+
+class CertifyCli : public CliFixture {};
+
+const std::string kScenario = "--scenario " + sh_quote(default_scenario_path());
+
+TEST_F(CertifyCli, BadInputIsOneLineExitTwoAndWritesNothing) {
+  struct Case {
+    std::string args, names;
+  };
+  const Case cases[] = {
+      {"--param errors.fx_scale=0.9", "--param"},
+      {"--param errors.fx_scale=1.1:0.9", "--param"},
+      {"--param errors.fx_scale=0.9:1.1:5", "--param"},
+      {"--param errors.k1=0:1", "errors.k1"},
+      {"--param errors.fx_scale=0.99:1.01 --lyapunov cubic", "--lyapunov"},
+      {"--param errors.fx_scale=0.99:1.01 --budget -1", "--budget"},
+      {"--param errors.fx_scale=0.99:1.01 --level 0", "--level"},
+      {"", "--param"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r =
+        slvs("certify " + kScenario + " " + c.args + " --out out --no-plot --quiet");
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.names), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << c.args;
+  }
+  const RunResult missing = slvs("check-certificate nowhere.json");
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("nowhere.json"), std::string::npos) << missing.err;
+  std::ofstream(dir_ / "bad.json") << "{\"format\": \"other\"}";
+  const RunResult bad = slvs("check-certificate bad.json");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("format"), std::string::npos) << bad.err;
+}
+
+TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
+  const RunResult r = slvs("certify " + kScenario +
+                           " --param errors.fx_scale=0.999:1.001 --level 0.0005 --budget 30 "
+                           "--out cert --no-plot --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("certified"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("counterexample"), std::string::npos) << r.out;
+  const fs::path file = dir_ / "cert" / "certificate.json";
+  ASSERT_TRUE(fs::exists(file));
+  const nlohmann::json cert = nlohmann::json::parse(read_text(file));
+  EXPECT_EQ(cert["verdict"], "certified");
+  EXPECT_EQ(cert["level"].get<double>(), 0.0005);
+  EXPECT_TRUE(cert["counterexamples"].is_array());
+  EXPECT_TRUE(cert["stats"]["seconds_total"].is_number());
+
+  const RunResult ok = slvs("check-certificate cert/certificate.json --quiet");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
+
+  // A larger level: the outside boxes no longer lie outside {V <= c}.
+  nlohmann::json level = cert;
+  level["level"] = 4 * cert["level"].get<double>();
+  std::ofstream(dir_ / "level.json") << level.dump();
+  const RunResult bad_level = slvs("check-certificate level.json --first-failure --quiet");
+  EXPECT_EQ(bad_level.exit_code, 1) << bad_level.out;
+
+  // A box moved: no longer the tree's leaf.
+  nlohmann::json box = cert;
+  auto& b = box["shell"]["boxes"][0];
+  b[2][0] = b[2][0].get<double>() + 1e-3;
+  std::ofstream(dir_ / "box.json") << box.dump();
+  const RunResult bad_box = slvs("check-certificate box.json --first-failure --quiet");
+  EXPECT_EQ(bad_box.exit_code, 1) << bad_box.out;
+
+  // A verdict changed: an outside leaf claimed to decrease (a boundary leaf).
+  nlohmann::json verdict = cert;
+  for (auto& node : verdict["shell"]["tree"])
+    if (node.is_string() && node == "outside") {
+      node = "decrease";
+      break;
+    }
+  for (auto& leaf : verdict["shell"]["boxes"])
+    if (leaf[0] == "outside") {
+      leaf[0] = "decrease";
+      break;
+    }
+  std::ofstream(dir_ / "verdict.json") << verdict.dump();
+  const RunResult bad_verdict = slvs("check-certificate verdict.json --first-failure --quiet");
+  EXPECT_EQ(bad_verdict.exit_code, 1) << bad_verdict.out;
+}
+
+}  // namespace

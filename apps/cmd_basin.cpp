@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "json_output.hpp"
 #include "plot.hpp"
+#include "point_command.hpp"
 
 namespace slvs::cli {
 
@@ -152,16 +153,6 @@ int run(const BasinCli& cli) {
   return 0;
 }
 
-int run_quiet_off_root(const BasinCli& cli) {
-  const ProcessGroup& group = process_group();
-  try {
-    return run(cli);
-  } catch (...) {
-    if (group.root()) throw;
-    return 2;
-  }
-}
-
 const CommandRegistration kBasin("basin", [](CLI::App& app) {
   auto cli = std::make_shared<BasinCli>();
   CLI::App* sub = app.add_subcommand(
@@ -184,17 +175,11 @@ const CommandRegistration kBasin("basin", [](CLI::App& app) {
                         ->type_name("DIR")
                         ->default_str("results/<scenario name>-basin");
   add_set_option(*sub, cli->overrides);
-  sub->add_option("--threads", cli->threads,
-                  "OpenMP threads per process (default: OMP_NUM_THREADS or all cores)")
-      ->type_name("T")
-      ->check(CLI::Range(1, 4096));
-  sub->add_flag("--resume", cli->resume,
-                "Continue an interrupted run from its journal DIR.partial/ (same arguments)");
+  add_point_run_options(*sub, cli->threads, cli->resume, cli->quiet);
   sub->add_flag("--full-pose", cli->full_pose,
                 "Simulate the full camera pose even where the reduced planar model applies");
   sub->add_flag("--no-plot", cli->no_plot, "Do not write basin.png (no Python needed)");
-  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
-  return RegisteredCommand{sub, [cli] { return run_quiet_off_root(*cli); }};
+  return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
 });
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "commands.hpp"
 #include "json_output.hpp"
 #include "plot.hpp"
+#include "point_command.hpp"
 
 namespace slvs::cli {
 
@@ -159,18 +160,6 @@ int run(const SweepCli& cli) {
   return 0;
 }
 
-// Errors on MPI ranks other than 0 are left to rank 0 to report (every rank sees the same
-// input errors; errors while computing are shared between the ranks).
-int run_quiet_off_root(const SweepCli& cli) {
-  const ProcessGroup& group = process_group();
-  try {
-    return run(cli);
-  } catch (...) {
-    if (group.root()) throw;
-    return 2;
-  }
-}
-
 const CommandRegistration kSweep("sweep", [](CLI::App& app) {
   auto cli = std::make_shared<SweepCli>();
   CLI::App* sub = app.add_subcommand(
@@ -201,15 +190,9 @@ const CommandRegistration kSweep("sweep", [](CLI::App& app) {
                         ->type_name("DIR")
                         ->default_str("results/<scenario name>-sweep");
   add_set_option(*sub, cli->overrides);
-  sub->add_option("--threads", cli->threads,
-                  "OpenMP threads per process (default: OMP_NUM_THREADS or all cores)")
-      ->type_name("T")
-      ->check(CLI::Range(1, 4096));
-  sub->add_flag("--resume", cli->resume,
-                "Continue an interrupted run from its journal DIR.partial/ (same arguments)");
+  add_point_run_options(*sub, cli->threads, cli->resume, cli->quiet);
   sub->add_flag("--no-plot", cli->no_plot, "Do not write sweep.png (no Python needed)");
-  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
-  return RegisteredCommand{sub, [cli] { return run_quiet_off_root(*cli); }};
+  return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
 });
 
 }  // namespace

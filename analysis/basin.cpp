@@ -259,14 +259,7 @@ BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
 }
 
 std::string basin_csv(const BasinResult& result) {
-  std::string text;
-  for (std::size_t i = 0; i < result.columns.size(); ++i) {
-    if (i > 0) text += ',';
-    text += csv_text(result.columns[i]);
-  }
-  text += '\n';
-  for (const std::string& row : result.rows) text += row + '\n';
-  return text;
+  return csv_document(result.columns, result.rows);
 }
 
 }  // namespace slvs

@@ -682,6 +682,18 @@ std::string csv_text(std::string_view text) {
   return out + "\"";
 }
 
+std::string csv_document(const std::vector<std::string>& columns,
+                         const std::vector<std::string>& rows) {
+  std::string text;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i > 0) text += ',';
+    text += csv_text(columns[i]);
+  }
+  text += '\n';
+  for (const std::string& row : rows) text += row + '\n';
+  return text;
+}
+
 std::vector<std::string> csv_split(std::string_view row) {
   std::vector<std::string> cells;
   std::string cell;

@@ -113,6 +113,9 @@ std::vector<double> monte_carlo_values(std::span<const ParamRange> boxes, std::u
 // A text cell: as is, or double-quoted (quotes doubled) when it holds a comma, a quote or a
 // line break (line breaks and tabs become spaces).
 std::string csv_text(std::string_view text);
+// A whole CSV file: the header (csv_text of each column) and the rows, one line each.
+std::string csv_document(const std::vector<std::string>& columns,
+                         const std::vector<std::string>& rows);
 // Splits one CSV row into cells (quoted cells unquoted).
 std::vector<std::string> csv_split(std::string_view row);
 

@@ -223,14 +223,7 @@ SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
 }
 
 std::string sweep_csv(const SweepResult& result) {
-  std::string text;
-  for (std::size_t i = 0; i < result.columns.size(); ++i) {
-    if (i > 0) text += ',';
-    text += csv_text(result.columns[i]);
-  }
-  text += '\n';
-  for (const std::string& row : result.rows) text += row + '\n';
-  return text;
+  return csv_document(result.columns, result.rows);
 }
 
 }  // namespace slvs

@@ -24,6 +24,7 @@
 #include <boost/numeric/interval.hpp>
 #include <cfenv>
 #include <iosfwd>
+#include <slvs/analysis/interval_num_traits.hpp>
 
 namespace slvs {
 
@@ -141,24 +142,5 @@ using IntervalMatrix = Eigen::Matrix<Interval, Eigen::Dynamic, Eigen::Dynamic>;
 
 namespace Eigen {
 template <>
-struct NumTraits<slvs::Interval> : GenericNumTraits<double> {
-  using Real = slvs::Interval;
-  using NonInteger = slvs::Interval;
-  using Nested = slvs::Interval;
-  using Literal = slvs::Interval;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = 2,
-    AddCost = 20,
-    MulCost = 30
-  };
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
-};
+struct NumTraits<slvs::Interval> : slvs::IntervalNumTraits<slvs::Interval, 2, 20, 30> {};
 }  // namespace Eigen

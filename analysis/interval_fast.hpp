@@ -14,6 +14,7 @@
 #include <limits>
 
 #include <slvs/analysis/interval.hpp>
+#include <slvs/analysis/interval_num_traits.hpp>
 
 namespace slvs {
 
@@ -116,24 +117,5 @@ inline bool certainly_negative(const FastInterval& a) {
 
 namespace Eigen {
 template <>
-struct NumTraits<slvs::FastInterval> : GenericNumTraits<double> {
-  using Real = slvs::FastInterval;
-  using NonInteger = slvs::FastInterval;
-  using Nested = slvs::FastInterval;
-  using Literal = slvs::FastInterval;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = 2,
-    AddCost = 4,
-    MulCost = 8
-  };
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
-};
+struct NumTraits<slvs::FastInterval> : slvs::IntervalNumTraits<slvs::FastInterval, 2, 4, 8> {};
 }  // namespace Eigen

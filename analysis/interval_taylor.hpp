@@ -23,6 +23,7 @@
 #include <cstdlib>
 
 #include <slvs/analysis/interval_fast.hpp>
+#include <slvs/analysis/interval_num_traits.hpp>
 
 namespace slvs {
 
@@ -187,24 +188,6 @@ class TaylorModel {
 
 namespace Eigen {
 template <int N>
-struct NumTraits<slvs::TaylorModel<N>> : GenericNumTraits<double> {
-  using Real = slvs::TaylorModel<N>;
-  using NonInteger = slvs::TaylorModel<N>;
-  using Nested = slvs::TaylorModel<N>;
-  using Literal = slvs::TaylorModel<N>;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = 8,
-    AddCost = 40,
-    MulCost = 120
-  };
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
+struct NumTraits<slvs::TaylorModel<N>> : slvs::IntervalNumTraits<slvs::TaylorModel<N>, 8, 40, 120> {
 };
 }  // namespace Eigen

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <limits>
+#include <slvs/analysis/interval_num_traits.hpp>
 #include <vector>
 
 namespace slvs {
@@ -194,24 +195,5 @@ inline MpfiInterval atan_t(const MpfiInterval& v) {
 
 namespace Eigen {
 template <>
-struct NumTraits<slvs::MpfiInterval> : GenericNumTraits<double> {
-  using Real = slvs::MpfiInterval;
-  using NonInteger = slvs::MpfiInterval;
-  using Nested = slvs::MpfiInterval;
-  using Literal = slvs::MpfiInterval;
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    RequireInitialization = 1,
-    ReadCost = 4,
-    AddCost = 100,
-    MulCost = 150
-  };
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(std::numeric_limits<double>::lowest()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
-};
+struct NumTraits<slvs::MpfiInterval> : slvs::IntervalNumTraits<slvs::MpfiInterval, 4, 100, 150> {};
 }  // namespace Eigen

@@ -6,7 +6,6 @@
 //
 // Writes the PNG atomically (a temporary file renamed onto FRAME.png), prints the ground truth of
 // every spot and, with --annotate, the detections drawn over the frame instead of the raw frame.
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -37,12 +36,6 @@ struct RenderCliOptions {
   bool annotate = false;
 };
 
-std::string png_bytes(const cv::Mat& image) {
-  std::vector<unsigned char> buffer;
-  if (!cv::imencode(".png", image, buffer)) throw OutputError("render: PNG encoding failed");
-  return std::string(buffer.begin(), buffer.end());
-}
-
 int run_render(const RenderCliOptions& o) {
   const Scenario scenario = load_scenario_file(o.scenario_file, o.overrides);
   const ServoSystem sys = build_servo_system(scenario);
@@ -72,7 +65,7 @@ int run_render(const RenderCliOptions& o) {
     const std::string failure = d.failure();
     detection_text = failure.empty() ? "every spot detected" : failure;
   }
-  write_file_atomic(o.out, png_bytes(image));
+  write_file_atomic(o.out, encode_png(image, "render"));
 
   std::printf("scenario '%s': %s pose, %dx%d, seed %llu\n", scenario.name.c_str(), o.pose.c_str(),
               image.cols, image.rows, static_cast<unsigned long long>(o.seed));

@@ -8,7 +8,6 @@
 // "discrete"). DIR (default results/validate) receives, atomically: validate.csv (one row per
 // image-loop frame), summary.json, scenario.toml, spot_error.png, trajectory_difference.png,
 // error_norm.png and K annotated frames frame_<k>.png.
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -48,12 +47,6 @@ struct ValidateCliOptions {
   double gate = DetectorOptions{}.gate;
   bool no_tracking = false;
 };
-
-std::string png_bytes(const cv::Mat& image) {
-  std::vector<unsigned char> buffer;
-  if (!cv::imencode(".png", image, buffer)) throw OutputError("validate: PNG encoding failed");
-  return std::string(buffer.begin(), buffer.end());
-}
 
 std::string fixed(double v, int digits = 3) {
   if (!std::isfinite(v)) return "n/a";
@@ -417,14 +410,16 @@ int run_validate(const ValidateCliOptions& o) {
   write_file_atomic(staged.file("validate.csv"), csv.str());
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(scenario));
-  write_file_atomic(staged.file("spot_error.png"), png_bytes(plot_image(spot_panels, "t (s)")));
+  write_file_atomic(staged.file("spot_error.png"),
+                    encode_png(plot_image(spot_panels, "t (s)"), "validate"));
   write_file_atomic(staged.file("trajectory_difference.png"),
-                    png_bytes(plot_image(diff_panels, "t (s)")));
-  write_file_atomic(staged.file("error_norm.png"), png_bytes(plot_image(e_panels, "t (s)")));
+                    encode_png(plot_image(diff_panels, "t (s)"), "validate"));
+  write_file_atomic(staged.file("error_norm.png"),
+                    encode_png(plot_image(e_panels, "t (s)"), "validate"));
   for (const auto& [frame, img] : drawn) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05ld.png", frame);
-    write_file_atomic(staged.file(name), png_bytes(img));
+    write_file_atomic(staged.file(name), encode_png(img, "validate"));
     files.push_back(name);
   }
   staged.commit();

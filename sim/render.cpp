@@ -3,12 +3,15 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <variant>
+
+#include <slvs/sim/output_files.hpp>
 
 namespace slvs {
 
@@ -438,6 +441,12 @@ RenderedFrame render_frame(const ServoSystem& system, const Pose<double>& pose,
                            const RenderOptions& options, std::uint64_t frame_index) {
   const Renderer renderer(system.true_camera, options);
   return renderer.render(pose, system.surface_world, system.true_sensor, frame_index);
+}
+
+std::string encode_png(const cv::Mat& image, const std::string& context) {
+  std::vector<unsigned char> buffer;
+  if (!cv::imencode(".png", image, buffer)) throw OutputError(context + ": PNG encoding failed");
+  return std::string(buffer.begin(), buffer.end());
 }
 
 }  // namespace slvs

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include <slvs/model/spot.hpp>
@@ -116,5 +117,9 @@ class Renderer {
 // The frame the servo system's truth would see at `pose` (true camera, true sensor, surface).
 RenderedFrame render_frame(const ServoSystem& system, const Pose<double>& pose,
                            const RenderOptions& options = {}, std::uint64_t frame_index = 0);
+
+// The bytes of a PNG file of `image` (any OpenCV image imwrite accepts), for write_file_atomic.
+// Throws OutputError("<context>: PNG encoding failed").
+std::string encode_png(const cv::Mat& image, const std::string& context);
 
 }  // namespace slvs

@@ -775,15 +775,17 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
   const int total_starts = options.starts + (options.local_stage && options.polish_reference) +
                            (z_sym.has_value() ? 1 : 0);
   int index = 0;
-  if (z_sym && !out_of_time()) {
+  // A local polish of one given layout (the symmetric stage's best, or the regular N-gon).
+  auto polish = [&](const std::vector<double>& z, const std::string& kind,
+                    const std::string& label) {
     ++index;
     const auto ts = Clock::now();
     LayoutStartReport rep;
-    rep.kind = "symmetric";
+    rep.kind = kind;
     const solvers::NloptResult r =
-        run(options.local_algorithm, options.local_evaluations, *z_sym, options.seed * 1000,
+        run(options.local_algorithm, options.local_evaluations, z, options.seed * 1000,
             "start " + std::to_string(index) + "/" + std::to_string(total_starts) + " " +
-                solvers::algorithm_id(options.local_algorithm) + " (symmetric best)");
+                solvers::algorithm_id(options.local_algorithm) + " (" + label + ")");
     note(r);
     rep.nlopt_seed = options.seed * 1000;
     rep.objective = r.f;
@@ -793,30 +795,11 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
     rep.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
     result.starts.push_back(rep);
     if (options.progress)
-      options.progress("start " + std::to_string(index) + " (symmetric polish): J = " +
-                       number(r.f) + (r.feasible ? " feasible" : " infeasible"));
-  }
-  if (options.local_stage && options.polish_reference) {
-    ++index;
-    const auto ts = Clock::now();
-    LayoutStartReport rep;
-    rep.kind = "reference";
-    const solvers::NloptResult r =
-        run(options.local_algorithm, options.local_evaluations, z_ref, options.seed * 1000,
-            "start " + std::to_string(index) + "/" + std::to_string(total_starts) + " " +
-                solvers::algorithm_id(options.local_algorithm) + " (reference)");
-    note(r);
-    rep.nlopt_seed = options.seed * 1000;
-    rep.objective = r.f;
-    rep.feasible = r.feasible;
-    rep.local_code = r.code_name;
-    rep.evaluations = r.evaluations;
-    rep.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
-    result.starts.push_back(rep);
-    if (options.progress)
-      options.progress("start " + std::to_string(index) + " (reference polish): J = " +
-                       number(r.f) + (r.feasible ? " feasible" : " infeasible"));
-  }
+      options.progress("start " + std::to_string(index) + " (" + kind +
+                       " polish): J = " + number(r.f) + (r.feasible ? " feasible" : " infeasible"));
+  };
+  if (z_sym && !out_of_time()) polish(*z_sym, "symmetric", "symmetric best");
+  if (options.local_stage && options.polish_reference) polish(z_ref, "reference", "reference");
   for (int k = 1; k <= options.starts && !out_of_time(); ++k) {
     ++index;
     const auto ts = Clock::now();

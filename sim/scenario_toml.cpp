@@ -1085,9 +1085,6 @@ NumberSlot resolve_number(Scenario& s, std::string_view key_text) {
   return slot;
 }
 
-}  // namespace
-
-namespace {
 // "a+b+c" -> {"a", "b", "c"} (linked keys); a plain key -> {key}.
 std::vector<std::string_view> linked_keys(std::string_view key) {
   std::vector<std::string_view> keys;
@@ -1099,30 +1096,7 @@ std::vector<std::string_view> linked_keys(std::string_view key) {
   }
   return keys;
 }
-double single_scenario_number(const Scenario& s, std::string_view key);
-Scenario with_single_scenario_number(const Scenario& s, std::string_view key, double value);
-}  // namespace
 
-double scenario_number(const Scenario& s, std::string_view key) {
-  const std::vector<std::string_view> keys = linked_keys(key);
-  const double first = single_scenario_number(s, keys.front());
-  for (std::size_t i = 1; i < keys.size(); ++i) {
-    const double other = single_scenario_number(s, keys[i]);
-    if (other != first)
-      fail(std::string(key), "linked keys differ in the scenario (" + std::string(keys.front()) +
-                                 " = " + format_number(first) + ", " + std::string(keys[i]) +
-                                 " = " + format_number(other) + ")");
-  }
-  return first;
-}
-
-Scenario with_scenario_number(const Scenario& s, std::string_view key, double value) {
-  Scenario out = s;
-  for (std::string_view k : linked_keys(key)) out = with_single_scenario_number(out, k, value);
-  return out;
-}
-
-namespace {
 double single_scenario_number(const Scenario& s, std::string_view key) {
   // resolve_number only takes addresses; nothing is written through them here.
   const NumberSlot slot = resolve_number(const_cast<Scenario&>(s), key);
@@ -1160,6 +1134,26 @@ Scenario with_single_scenario_number(const Scenario& s, std::string_view key, do
   validate_scenario(out);
   return out;
 }
+
 }  // namespace
+
+double scenario_number(const Scenario& s, std::string_view key) {
+  const std::vector<std::string_view> keys = linked_keys(key);
+  const double first = single_scenario_number(s, keys.front());
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    const double other = single_scenario_number(s, keys[i]);
+    if (other != first)
+      fail(std::string(key), "linked keys differ in the scenario (" + std::string(keys.front()) +
+                                 " = " + format_number(first) + ", " + std::string(keys[i]) +
+                                 " = " + format_number(other) + ")");
+  }
+  return first;
+}
+
+Scenario with_scenario_number(const Scenario& s, std::string_view key, double value) {
+  Scenario out = s;
+  for (std::string_view k : linked_keys(key)) out = with_single_scenario_number(out, k, value);
+  return out;
+}
 
 }  // namespace slvs

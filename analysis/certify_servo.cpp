@@ -80,18 +80,23 @@ Box ServoCertificationProblem::inner_box(double eps) const {
                        eps, cand_.kind == CandidateKind::kQuadratic ? 1.25 : 1.6);
 }
 
+ServoBoxOptions ServoCertificationProblem::box_options(bool jacobian) const {
+  const bool error = cand_.kind == CandidateKind::kError;
+  ServoBoxOptions opt;
+  opt.validity_safety = safety_;
+  opt.jacobian = jacobian || error;
+  opt.candidate = error ? BoxCandidate::kError : BoxCandidate::kQuadratic;
+  opt.P = cand_.P;
+  opt.center = cand_.center;
+  return opt;
+}
+
 const ServoBox& ServoCertificationProblem::evaluate(const Box& z, bool jacobian) {
   const bool error = cand_.kind == CandidateKind::kError;
   const bool jac = jacobian || error;
   if (have_cache_ && cached_jacobian_ == jac && z.lo == cached_box_.lo && z.hi == cached_box_.hi)
     return cached_;
-  ServoBoxOptions opt;
-  opt.validity_safety = safety_;
-  opt.jacobian = jac;
-  opt.candidate = error ? BoxCandidate::kError : BoxCandidate::kQuadratic;
-  opt.P = cand_.P;
-  opt.center = cand_.center;
-  cached_ = model_.evaluate(head_intervals(z, 3), z.intervals(3, param_dim()), opt);
+  cached_ = model_.evaluate(head_intervals(z, 3), z.intervals(3, param_dim()), box_options(jac));
   cached_box_ = z;
   cached_jacobian_ = jac;
   have_cache_ = true;
@@ -115,16 +120,37 @@ CertificationProblem::Shell ServoCertificationProblem::shell(const Box& z) {
             : b.V;
   s.Vdot = b.Vdot;
   const int D = z.dim();
-  // The first-order coefficients are the widths each dimension contributes; the remainder is
-  // shared in proportion to the widths relative to the parameter box / state scale.
+  // The first-order coefficients are the widths each dimension contributes. The remainder is
+  // split between the parameters and the states: the parameters get the remainder that stays
+  // when the states shrink to their midpoint (measured, one evaluation, only when the decrease
+  // is not proved), shared by their widths relative to the parameter box; the states get the
+  // rest, shared by their widths. (Giving the parameters a share by width alone split them high
+  // in the tree, which doubles every subtree below: 98k boxes instead of 700 for a level that
+  // needs none.)
   s.hint = b.vdot_hint;
-  if (s.hint.size() == D) {
-    Eigen::VectorXd rel(D);
-    for (int k = 0; k < D; ++k) {
-      const double scale = k < 3 ? 1.0 : std::max(1e-300, params_.hi(k - 3) - params_.lo(k - 3));
-      rel(k) = (z.hi(k) - z.lo(k)) / scale;
+  const double w = b.Vdot.upper() - b.Vdot.lower();
+  const bool proved = b.defined && b.valid && b.Vdot.upper() + safety_ * w < 0.0;
+  if (s.hint.size() == D && b.defined && !proved) {
+    const double r = b.vdot_remainder;
+    double r_params = 0.0;
+    if (param_dim() > 0 && r > 0.0) {
+      Box zp = z;
+      const Eigen::VectorXd zc = z.mid();
+      for (int i = 0; i < 3; ++i) zp.lo(i) = zp.hi(i) = zc(i);
+      ServoBoxOptions opt = box_options(false);
+      const ServoBox bp = model_.evaluate(head_intervals(zp, 3), zp.intervals(3, param_dim()), opt);
+      r_params = bp.defined ? std::min(r, bp.vdot_remainder) : r;
     }
-    if (rel.sum() > 0) s.hint += b.vdot_remainder * rel / rel.sum();
+    auto share = [&](int from, int to, double amount) {
+      Eigen::VectorXd rel = Eigen::VectorXd::Zero(D);
+      for (int k = from; k < to; ++k) {
+        const double scale = k < 3 ? 1.0 : std::max(1e-300, params_.hi(k - 3) - params_.lo(k - 3));
+        rel(k) = (z.hi(k) - z.lo(k)) / scale;
+      }
+      if (rel.sum() > 0) s.hint += amount * rel / rel.sum();
+    };
+    share(0, 3, r - r_params);
+    share(3, D, r_params);
   }
   if (!b.valid && b.validity_hint.size() == D && b.validity_hint.sum() > 0)
     s.hint = b.validity_hint;

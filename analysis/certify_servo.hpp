@@ -59,6 +59,7 @@ class ServoCertificationProblem : public CertificationProblem {
   const ServoCandidate& candidate() const { return cand_; }
 
  private:
+  ServoBoxOptions box_options(bool jacobian) const;
   const ServoBox& evaluate(const Box& z, bool jacobian);
   Eigen::VectorXd undefined_hint(const Box& z);
   const ServoIntervalModel& model_;

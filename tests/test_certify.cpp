@@ -187,6 +187,19 @@ TEST(CertifyServo, DecoupledTaughtUnderSmallCalibrationErrors) {
   EXPECT_LT(seconds, 60.0);
 }
 
+// The largest level within a budget: the ladder climbs to the rung below the falsification bound
+// (a spot reaching the image border). The shell's splitting rule decides whether it gets there:
+// when the parameters took a share of the Taylor remainder by their width alone, they were split
+// high in the tree and this run stopped at 0.1 of the bound after 98k boxes.
+TEST(CertifyServo, LadderReachesTheFalsificationBoundOnASmallBox) {
+  const ServoCertificate cert = certify_box(0.005, 0.5, 60);
+  print("decoupled [0.995, 1.005] x [-0.5, 0.5] px, ladder", cert);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound);
+  EXPECT_LE(cert.result.level, cert.result.falsification_bound);
+  EXPECT_LT(cert.result.stats.shell_boxes, 50000);
+}
+
 // Soundness: random starts inside the certified set (V <= c within the root box), every
 // parameter drawn from the box, simulated with the FULL-POSE model: all converge.
 TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {

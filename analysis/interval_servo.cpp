@@ -397,7 +397,11 @@ ServoBox ServoIntervalModel::evaluate(const IntervalVector& X, const IntervalVec
   for (int j = 0; j < m; ++j) pt.push_back(TM::variable(Pf[j], 3 + j));
 
   // Slope of e in x over hull(X, x_d) (taught: e(x_d; p) = 0 for every p):
-  // e in J_e(hull(X, x_d); P) (X - x_d), a Taylor model with interval coefficients.
+  // e_i(x; p) = sum_k d_k e_i(xi; p) (x_k - x_d,k), xi on the segment [x_d, x], the same p.
+  // Each coefficient is a Taylor model over hull(X, x_d) x P: its state terms (symbols of the
+  // hull, not of X) go into the remainder, its parameter terms stay (the same symbols as the
+  // box's), so that e keeps its first-order dependence on p (which G(p) e needs: the sign of
+  // the alpha-gamma coupling follows the principal-point offset).
   std::vector<TM> e_slope;
   if (options.slope_at_desired && im.c.taught) {
     clear_interval_undefined();
@@ -415,8 +419,16 @@ ServoBox ServoIntervalModel::evaluate(const IntervalVector& X, const IntervalVec
       e_slope.resize(ne);
       for (int i = 0; i < ne; ++i) {
         TM acc(0.0);
-        for (int k = 0; k < 3; ++k)
-          acc += TM(sv(i).derivatives()(k).range()) * (xt(k) - TM(im.c.x_desired(k)));
+        for (int k = 0; k < 3; ++k) {
+          TM d = sv(i).derivatives()(k);
+          FI state_part(0.0);
+          for (int j = 0; j < 3; ++j) {
+            state_part += FI(d.g[j].mag());
+            d.g[j] = FI(0.0);
+          }
+          d.r += FI(-state_part.upper(), state_part.upper());
+          acc += d * (xt(k) - TM(im.c.x_desired(k)));
+        }
         e_slope[i] = acc;
       }
     }

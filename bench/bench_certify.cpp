@@ -39,13 +39,14 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   state.counters["parameter_boxes"] = double(cert.parameter_boxes);
 }
 
-// s = 0.0125, 0.025, 0.05, 0.1 (x 1000), then the target s = 1 (refused: see
+// s = 0.0125, 0.025, 0.05, 0.1, 0.2 (x 1000), then the target s = 1 (refused: see
 // docs/certify.md).
 BENCHMARK(BM_CertifyDecoupled)
     ->Arg(12)
     ->Arg(25)
     ->Arg(50)
     ->Arg(100)
+    ->Arg(200)
     ->Arg(1000)
     ->Unit(benchmark::kSecond)
     ->Iterations(1);

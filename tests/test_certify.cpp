@@ -158,9 +158,9 @@ void print(const char* name, const ServoCertificate& cert) {
 
 // The target: focal scale in [0.9, 1.1], principal point offsets in [-10, 10] px, in
 // under 60 s. NOT MET: the parameter-only stage (s*(p), L*(p) and its pseudo-inverse as
-// first-order Taylor models) is undefined over parameter boxes wider than about +-1 % / +-1 px,
-// so the local check and the shell must split the 4-D parameter box into ~10^4 pieces, which
-// does not fit the budget (docs/certify.md, "What fails"). Kept, disabled, as the target.
+// first-order Taylor models) has remainders 50-100x the true variation of G(p) at +-1 % / +-1 px
+// and is undefined from about +-2 % / +-2 px, so the parameter box must be split (191 pieces,
+// 47 s at +-2 %; the local check gives up at the full box). docs/certify.md, "What fails".
 TEST(CertifyServo, DISABLED_DecoupledTaughtUnderCalibrationErrors) {
   const auto t0 = std::chrono::steady_clock::now();
   const ServoCertificate cert = certify_box(0.1, 10.0, 50);

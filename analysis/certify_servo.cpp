@@ -24,6 +24,14 @@ IntervalVector head_intervals(const Box& z, int n) {
   return z.intervals(0, n);
 }
 
+// z with its states (the first 3 coordinates) shrunk to their midpoint.
+Box with_states_at_midpoint(const Box& z) {
+  Box zp = z;
+  const Eigen::VectorXd zc = z.mid();
+  for (int i = 0; i < 3; ++i) zp.lo(i) = zp.hi(i) = zc(i);
+  return zp;
+}
+
 }  // namespace
 
 const char* to_string(CandidateKind kind) {
@@ -134,9 +142,7 @@ CertificationProblem::Shell ServoCertificationProblem::shell(const Box& z) {
     const double r = b.vdot_remainder;
     double r_params = 0.0;
     if (param_dim() > 0 && r > 0.0) {
-      Box zp = z;
-      const Eigen::VectorXd zc = z.mid();
-      for (int i = 0; i < 3; ++i) zp.lo(i) = zp.hi(i) = zc(i);
+      const Box zp = with_states_at_midpoint(z);
       ServoBoxOptions opt = box_options(false);
       const ServoBox bp = model_.evaluate(head_intervals(zp, 3), zp.intervals(3, param_dim()), opt);
       r_params = bp.defined ? std::min(r, bp.vdot_remainder) : r;
@@ -144,8 +150,7 @@ CertificationProblem::Shell ServoCertificationProblem::shell(const Box& z) {
     auto share = [&](int from, int to, double amount) {
       Eigen::VectorXd rel = Eigen::VectorXd::Zero(D);
       for (int k = from; k < to; ++k) {
-        const double scale = k < 3 ? 1.0 : std::max(1e-300, params_.hi(k - 3) - params_.lo(k - 3));
-        rel(k) = (z.hi(k) - z.lo(k)) / scale;
+        rel(k) = relative_width(z, k);
       }
       if (rel.sum() > 0) s.hint += amount * rel / rel.sum();
     };
@@ -158,19 +163,21 @@ CertificationProblem::Shell ServoCertificationProblem::shell(const Box& z) {
   return s;
 }
 
+double ServoCertificationProblem::relative_width(const Box& z, int k) const {
+  const double scale = k < 3 ? 1.0 : std::max(1e-300, params_.hi(k - 3) - params_.lo(k - 3));
+  return (z.hi(k) - z.lo(k)) / scale;
+}
+
 Eigen::VectorXd ServoCertificationProblem::undefined_hint(const Box& z) {
   // Undefined over the box: when it stays undefined with the states at their midpoint, the
   // parameter-only stage (s*, L* and its pseudo-inverse) is the cause: split the parameters
   // (relative to the parameter box); else the states.
   const int D = z.dim(), m = param_dim();
-  Box zp = z;
-  const Eigen::VectorXd zc = z.mid();
-  for (int i = 0; i < 3; ++i) zp.lo(i) = zp.hi(i) = zc(i);
+  const Box zp = with_states_at_midpoint(z);
   const bool stage = !model_.evaluate(zp.intervals(0, 3), zp.intervals(3, m)).defined;
   Eigen::VectorXd hint = Eigen::VectorXd::Zero(D);
   for (int k = stage ? 3 : 0; k < (stage ? D : 3); ++k) {
-    const double scale = k < 3 ? 1.0 : std::max(1e-300, params_.hi(k - 3) - params_.lo(k - 3));
-    hint(k) = (z.hi(k) - z.lo(k)) / scale;
+    hint(k) = relative_width(z, k);
   }
   return hint;
 }

@@ -61,6 +61,8 @@ class ServoCertificationProblem : public CertificationProblem {
  private:
   ServoBoxOptions box_options(bool jacobian) const;
   const ServoBox& evaluate(const Box& z, bool jacobian);
+  // Width of z along k: absolute for the states, relative to the parameter box for parameters.
+  double relative_width(const Box& z, int k) const;
   Eigen::VectorXd undefined_hint(const Box& z);
   const ServoIntervalModel& model_;
   Box params_;

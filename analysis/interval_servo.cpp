@@ -5,7 +5,9 @@
 //   T = AutoDiffScalar<Matrix<double, 8, 1>>     (double Jacobians: the linearisation),
 //   T = FastInterval                             (natural enclosures),
 //   T = TaylorModel<8>                           (first-order Taylor models over a box of (x, p)),
-//   T = AutoDiffScalar<Matrix<TaylorModel<8>, 3>> (the same with d/dx: Jacobians over the box).
+//   T = AutoDiffScalar<Matrix<TaylorModel<8>, 3>> (the same with d/dx: Jacobians over the box),
+//   T = TaylorModel2<5>                          (second-order models in p: the p-only stage,
+//                                                 converted to TaylorModel<8> for the rest).
 // Symbols and derivative slots: 0..2 the state, 3..3+m-1 the parameters.
 #include <slvs/analysis/interval_servo.hpp>
 
@@ -18,6 +20,7 @@
 
 #include <slvs/analysis/interval_fast.hpp>
 #include <slvs/analysis/interval_taylor.hpp>
+#include <slvs/analysis/interval_taylor2.hpp>
 #include <slvs/sim/scenario_toml.hpp>
 
 #include <slvs/analysis/interval_servo_loop.hpp>
@@ -28,6 +31,7 @@ using FI = FastInterval;
 using servo_loop::kMaxDim;
 using TM = TaylorModel<kMaxDim>;
 using ADT = Eigen::AutoDiffScalar<Eigen::Matrix<TM, 3, 1>>;
+using TM2 = TaylorModel2<servo_loop::kSlots>;  // the parameter-only stage, symbols 0..m-1
 using servo_loop::D8;
 
 // Scalar helpers of FastInterval and Taylor models (found by argument-dependent lookup from
@@ -38,6 +42,15 @@ using servo_loop::D8;
 }
 [[maybe_unused]] static void mark_undefined_for(const TM&) {
   interval_mark_undefined("singular midpoint matrix");
+}
+[[maybe_unused]] static void mark_undefined_for(const TM2&) {
+  interval_mark_undefined("singular midpoint matrix");
+}
+[[maybe_unused]] static double mid_of(const TM2& v) {
+  return v.c.mid();
+}
+[[maybe_unused]] static TM2 sq(const TM2& v) {
+  return square(v);
 }
 [[maybe_unused]] static double mid_of(const FI& v) {
   return v.mid();
@@ -88,6 +101,9 @@ using servo_loop::D8;
 }
 [[maybe_unused]] static TM atan_t(const TM& x) {
   return TM::atan_with(x, atan_fi(x.c));
+}
+[[maybe_unused]] static TM2 atan_t(const TM2& x) {
+  return TM2::atan_with(x, atan_fi(x.c));
 }
 
 namespace {
@@ -143,6 +159,29 @@ Interval rigorous_atan(const Interval& x) {
   return atan_fi(FI(x)).to_interval();
 }
 
+// A second-order model in the parameter symbols (0..m-1) as a first-order one in the box's
+// symbols (3..3+m-1): the quadratic part's range joins the remainder.
+TM to_first_order(const TM2& a) {
+  TM u;
+  u.c = a.c;
+  for (int j = 0; j < kSlots; ++j) u.g[3 + j] = a.g[j];
+  u.r = a.r + a.quadratic_range();
+  return u;
+}
+
+StageA<TM> to_first_order(const StageA<TM2>& A) {
+  StageA<TM> out;
+  auto l = [](const TM2& v) { return to_first_order(v); };
+  out.s_star = A.s_star.unaryExpr(l);
+  out.a_star = l(A.a_star);
+  out.L_star = A.L_star.unaryExpr(l);
+  out.G = A.G.unaryExpr(l);
+  out.gain = l(A.gain);
+  for (std::size_t i = 0; i < A.margins.value.size(); ++i)
+    out.margins.add(l(A.margins.value[i]), A.margins.scale[i]);
+  return out;
+}
+
 struct ServoIntervalModel::Impl {
   ServoSystem sys;
   std::vector<ServoParameter> params;
@@ -157,6 +196,7 @@ struct ServoIntervalModel::Impl {
   };
   mutable std::map<std::vector<double>, std::shared_ptr<const StageEntry>> cache;
   mutable long hits = 0, misses = 0;
+  int stage_order = 2;  // Taylor-model order of stage A
   // Double evaluation: stage A at the last p.
   mutable Eigen::VectorXd last_p;
   mutable std::shared_ptr<StageA<double>> last_stage;
@@ -187,9 +227,15 @@ struct ServoIntervalModel::Impl {
     auto entry = std::make_shared<StageEntry>();
     const bool saved = interval_detail::undefined_flag;
     clear_interval_undefined();
-    std::vector<TM> whole;
-    for (int j = 0; j < m(); ++j) whole.push_back(TM::variable(P[j], 3 + j));
-    entry->tm = stage_a<TM>(c, loop_params<TM>(whole));
+    if (stage_order == 2) {
+      std::vector<TM2> symbols;
+      for (int j = 0; j < m(); ++j) symbols.push_back(TM2::variable(P[j], j));
+      entry->tm = to_first_order(stage_a<TM2>(c, loop_params<TM2>(symbols)));
+    } else {
+      std::vector<TM> symbols;
+      for (int j = 0; j < m(); ++j) symbols.push_back(TM::variable(P[j], 3 + j));
+      entry->tm = stage_a<TM>(c, loop_params<TM>(symbols));
+    }
     entry->defined = !interval_undefined();
     interval_detail::undefined_flag = saved;
     cache.emplace(std::move(key), entry);
@@ -304,6 +350,31 @@ const Eigen::Vector3d& ServoIntervalModel::desired_plane() const {
 long ServoIntervalModel::cache_hits() const {
   return impl_->hits;
 }
+void ServoIntervalModel::set_stage_order(int order) {
+  if (order != 1 && order != 2)
+    throw std::invalid_argument("ServoIntervalModel::set_stage_order: order must be 1 or 2");
+  impl_->stage_order = order;
+  impl_->cache.clear();
+}
+
+ServoStageBox ServoIntervalModel::evaluate_stage(const IntervalVector& P) const {
+  const Impl& im = *impl_;
+  if (P.size() != im.m())
+    throw std::invalid_argument("ServoIntervalModel::evaluate_stage: box of the wrong dimension");
+  RoundingGuard guard;
+  std::vector<FI> Pf;
+  for (int j = 0; j < im.m(); ++j) Pf.push_back(FI(P(j)));
+  const std::shared_ptr<const Impl::StageEntry> entry = im.stage(Pf);
+  const StageA<TM>& A = entry->tm;
+  auto to_interval = [](const TM& v) { return v.range().to_interval(); };
+  ServoStageBox out;
+  out.defined = entry->defined;
+  out.s_star = A.s_star.unaryExpr(to_interval);
+  out.L_star = A.L_star.unaryExpr(to_interval);
+  out.G = A.G.unaryExpr(to_interval);
+  return out;
+}
+
 long ServoIntervalModel::cache_misses() const {
   return impl_->misses;
 }

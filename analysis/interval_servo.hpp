@@ -95,6 +95,15 @@ struct ServoBox {
   double vdot_remainder = 0.0;  // the Taylor model's remainder of dV/dt
 };
 
+// Enclosures of the parameter-only stage over a box of p (taught s*): s*(p), L*(p) and, with
+// L* in the control law, G(p) = -lambda R_he L*(p)^+ (6 x n_e: v_applied = G e).
+struct ServoStageBox {
+  bool defined = false;  // no undefined operation (a pivot of the pseudo-inverse may vanish)
+  IntervalVector s_star;
+  IntervalMatrix L_star;  // n_e x 6
+  IntervalMatrix G;       // 6 x n_e (empty unless interaction = desired)
+};
+
 class ServoIntervalModel {
  public:
   // Builds the servo system (build_servo_system) and checks what the interval evaluation
@@ -122,6 +131,12 @@ class ServoIntervalModel {
   // x: 3 intervals, p: m intervals.
   ServoBox evaluate(const IntervalVector& x, const IntervalVector& p,
                     const ServoBoxOptions& options = {}) const;
+
+  // p: m intervals. From the models evaluate(x, p) uses (the same cache).
+  ServoStageBox evaluate_stage(const IntervalVector& p) const;
+  // Order of the Taylor models in p of the parameter-only stage: 2 (the default; quadratic
+  // terms kept, the cubic rest bounded) or 1. Clears the stage cache.
+  void set_stage_order(int order);
 
   // Statistics of the stage cache (p-only work: s*, L*, the pseudo-inverse of L*).
   long cache_hits() const;

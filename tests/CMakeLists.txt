@@ -16,3 +16,6 @@ endforeach()
 add_test(NAME InstallAndFindPackage
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 600)
+
+# Taylor models are used (and so tested) with -frounding-math.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_taylor.cpp PROPERTIES COMPILE_OPTIONS -frounding-math)

@@ -293,6 +293,78 @@ TEST(IntervalServo, TaughtDesiredPlaneIsAnEquilibriumForEveryParameter) {
   }
 }
 
+// The parameter-only stage (taught s*(p), L*(p)) over parameter boxes holds the system built at
+// every sampled p (build_servo_system: the simulator's own s* and L*), at both Taylor orders.
+TEST(IntervalServo, StageEnclosuresHoldTheSystemsTaughtReferences) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const SetCase& sc : set_cases()) {
+    Scenario s = servo_scenario(sc.set, DesiredSource::kTaught, InteractionChoice::kDesired);
+    s.task.point_coordinates = sc.coordinates;
+    ServoIntervalModel model(s, kAllIntrinsics);
+    const Eigen::VectorXd p0 = model.nominal_parameters();
+    for (int order = 1; order <= 2; ++order) {
+      model.set_stage_order(order);
+      int defined = 0;
+      for (const double r : {0.002, 0.01}) {
+        IntervalVector P(4);
+        const Eigen::Vector4d pw(1.0, 1.0, 100.0, 100.0);  // r = 0.01: +-1 %, +-1 px
+        for (int j = 0; j < 4; ++j) P(j) = Interval(p0(j) - pw(j) * r, p0(j) + pw(j) * r);
+        const ServoStageBox box = model.evaluate_stage(P);
+        if (!box.defined) continue;
+        ++defined;
+        for (int k = 0; k < 10; ++k) {
+          Eigen::VectorXd p(4);
+          for (int j = 0; j < 4; ++j) p(j) = P(j).lower() + u(rng) * (P(j).upper() - P(j).lower());
+          const ServoSystem sys = build_servo_system(model.scenario_with(p));
+          for (int i = 0; i < sys.s_star.size(); ++i)
+            EXPECT_TRUE(box.s_star(i).contains(sys.s_star(i))) << to_string(sc.set) << " " << i;
+          for (int i = 0; i < sys.L_star.rows(); ++i)
+            for (int j = 0; j < 6; ++j)
+              EXPECT_TRUE(box.L_star(i, j).contains(sys.L_star(i, j)))
+                  << to_string(sc.set) << " order " << order << " (" << i << ", " << j << ")";
+        }
+      }
+      EXPECT_GT(defined, 0) << to_string(sc.set) << " order " << order;
+    }
+  }
+}
+
+// Second-order models of the stage: on the decoupled set at +-1 %, +-1 px, the widths of G(p) =
+// -lambda L*(p)^+ sum to about a tenth of the first-order ones (measured 0.21 vs 1.95), and at
+// +-2 %, +-2 px the stage stays defined where first-order models lose a pivot.
+TEST(IntervalServo, SecondOrderStageIsTighter) {
+  Scenario s;
+  s.task.features = FeatureSetKind::kDecoupled;
+  s.task.desired = DesiredSource::kTaught;
+  s.controller.interaction = InteractionChoice::kDesired;
+  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
+  ServoIntervalModel model(s, kAllIntrinsics);
+  auto box_of = [](double focal, double px) {
+    IntervalVector P(4);
+    P << Interval(1 - focal, 1 + focal), Interval(1 - focal, 1 + focal), Interval(-px, px),
+        Interval(-px, px);
+    return P;
+  };
+  auto total_width = [](const IntervalMatrix& G) {
+    double w = 0;
+    for (int i = 0; i < G.rows(); ++i)
+      for (int j = 0; j < G.cols(); ++j) w += G(i, j).upper() - G(i, j).lower();
+    return w;
+  };
+  model.set_stage_order(1);
+  const ServoStageBox first = model.evaluate_stage(box_of(0.01, 1.0));
+  const ServoStageBox first_wide = model.evaluate_stage(box_of(0.02, 2.0));
+  model.set_stage_order(2);
+  const ServoStageBox second = model.evaluate_stage(box_of(0.01, 1.0));
+  const ServoStageBox second_wide = model.evaluate_stage(box_of(0.02, 2.0));
+  ASSERT_TRUE(first.defined);
+  ASSERT_TRUE(second.defined);
+  EXPECT_LT(total_width(second.G), 0.15 * total_width(first.G));
+  EXPECT_FALSE(first_wide.defined);
+  EXPECT_TRUE(second_wide.defined);
+}
+
 TEST(IntervalServo, RefusesWhatItCannotEnclose) {
   Scenario s = servo_scenario(FeatureSetKind::kDecoupled, DesiredSource::kTaught,
                               InteractionChoice::kDesired);

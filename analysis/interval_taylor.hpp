@@ -61,11 +61,11 @@ class TaylorModel {
     return u;
   }
 
-  // Sum of |g_k| (an upper bound).
+  // Sum of |g_k| (an upper bound: the double sum of magnitudes rounds upward).
   FI linear_bound() const {
-    FI s(0.0);
-    for (int k = 0; k < N; ++k) s += FI(g[k].mag());
-    return FI(-s.upper(), s.upper());
+    double s = 0.0;
+    for (int k = 0; k < N; ++k) s += g[k].mag();
+    return FI(-s, s);
   }
   // The enclosure of u over the box.
   FI range() const { return c + linear_bound() + r; }
@@ -100,14 +100,21 @@ class TaylorModel {
   }
   friend TaylorModel operator+(const TaylorModel& a) { return a; }
   friend TaylorModel operator*(const TaylorModel& a, const TaylorModel& b) {
-    TaylorModel u;
-    u.c = a.c * b.c;
     bool a_const = true, b_const = true;
     for (int k = 0; k < N; ++k) {
       a_const = a_const && a.g[k].lower() == 0.0 && a.g[k].upper() == 0.0;
       b_const = b_const && b.g[k].lower() == 0.0 && b.g[k].upper() == 0.0;
     }
-    for (int k = 0; k < N; ++k) u.g[k] = a.c * b.g[k] + b.c * a.g[k];
+    // A constant factor (no linear part, no remainder) scales the other one.
+    if (b_const && zero(b.r)) return scaled(a, b.c);
+    if (a_const && zero(a.r)) return scaled(b, a.c);
+    TaylorModel u;
+    u.c = a.c * b.c;
+    for (int k = 0; k < N; ++k) {  // skipping exact zeros (most symbols are absent)
+      const bool az = zero(a.g[k]), bz = zero(b.g[k]);
+      u.g[k] =
+          az ? (bz ? FI(0.0) : a.c * b.g[k]) : (bz ? b.c * a.g[k] : a.c * b.g[k] + b.c * a.g[k]);
+    }
     if (a_const && b_const) {
       u.r = a.c * b.r + b.c * a.r + a.r * b.r;
     } else {
@@ -176,6 +183,14 @@ class TaylorModel {
   friend bool operator!=(const TaylorModel& a, const TaylorModel& b) { return !(a == b); }
 
  private:
+  static bool zero(const FI& v) { return v.lower() == 0.0 && v.upper() == 0.0; }
+  static TaylorModel scaled(const TaylorModel& a, const FI& s) {
+    TaylorModel u;
+    u.c = a.c * s;
+    for (int k = 0; k < N; ++k) u.g[k] = a.g[k] * s;
+    u.r = a.r * s;
+    return u;
+  }
   static TaylorModel undefined(const char* why) {
     interval_mark_undefined(why);
     TaylorModel u;

@@ -182,6 +182,21 @@ StageA<TM> to_first_order(const StageA<TM2>& A) {
   return out;
 }
 
+// Every scalar of stage A, in a fixed order (the same for every scalar type).
+template <class T>
+std::vector<T*> scalars(StageA<T>& A) {
+  std::vector<T*> out;
+  for (int i = 0; i < A.s_star.size(); ++i) out.push_back(&A.s_star(i));
+  out.push_back(&A.a_star);
+  for (int i = 0; i < A.L_star.rows(); ++i)
+    for (int j = 0; j < A.L_star.cols(); ++j) out.push_back(&A.L_star(i, j));
+  for (int i = 0; i < A.G.rows(); ++i)
+    for (int j = 0; j < A.G.cols(); ++j) out.push_back(&A.G(i, j));
+  out.push_back(&A.gain);
+  for (T& v : A.margins.value) out.push_back(&v);
+  return out;
+}
+
 struct ServoIntervalModel::Impl {
   ServoSystem sys;
   std::vector<ServoParameter> params;
@@ -196,7 +211,8 @@ struct ServoIntervalModel::Impl {
   };
   mutable std::map<std::vector<double>, std::shared_ptr<const StageEntry>> cache;
   mutable long hits = 0, misses = 0;
-  int stage_order = 2;  // Taylor-model order of stage A
+  int stage_order = 2;         // Taylor-model order of stage A
+  int stage_subdivisions = 2;  // per parameter, for the remainder of the second-order stage
   // Double evaluation: stage A at the last p.
   mutable Eigen::VectorXd last_p;
   mutable std::shared_ptr<StageA<double>> last_stage;
@@ -209,6 +225,77 @@ struct ServoIntervalModel::Impl {
     for (int i = 0; i < kSlots; ++i) s[i] = T(nominal_slots(i));
     for (int j = 0; j < m(); ++j) s[slot_of[j]] = p[j];
     return {s[0], s[1], s[2], s[3], s[4]};
+  }
+
+  // Inside a RoundingGuard. Stage A over P as first-order models c + sum_j g_j t_j + r in the
+  // box's parameter symbols t_j = (p_j - m_j) / h_j: c and g_j are the value and the scaled
+  // derivatives at the midpoint (doubles: any affine part will do), and r is the hull over the
+  // K^m sub-boxes of P (K = stage_subdivisions per parameter) of the range of u(p) - c - g . t
+  // on each, u a second-order model over the sub-box. The sub-boxes' remainders, cubic in their
+  // width, are then K^3 times smaller than one model's over P; where one model over P would
+  // lose a pivot, its sub-boxes may not.
+  StageA<TM> subdivided_stage(const std::vector<FI>& P) const {
+    const int M = m();
+    std::vector<TM2> whole_symbols;
+    for (int j = 0; j < M; ++j) whole_symbols.push_back(TM2::variable(P[j], j));
+    // The affine part at the midpoint.
+    std::vector<D8> pd;
+    for (int j = 0; j < M; ++j) pd.push_back(D8(whole_symbols[j].c.mid(), kMaxDim, 3 + j));
+    StageA<D8> A0 = stage_a<D8>(c, loop_params<D8>(pd));
+    StageA<TM> out;  // the shape of A0
+    out.s_star.resize(A0.s_star.size());
+    out.L_star.resize(A0.L_star.rows(), 6);
+    out.G.resize(A0.G.rows(), A0.G.cols());
+    for (std::size_t i = 0; i < A0.margins.value.size(); ++i)
+      out.margins.add(TM(0.0), A0.margins.scale[i]);
+    const std::vector<D8*> affine = scalars(A0);
+    const std::vector<TM*> result = scalars(out);
+    for (std::size_t i = 0; i < result.size(); ++i) {
+      TM u;
+      u.c = FI(affine[i]->value());
+      for (int j = 0; j < M; ++j)
+        u.g[3 + j] = FI(affine[i]->derivatives()(3 + j) * whole_symbols[j].g[j].upper());
+      if (!std::isfinite(u.c.lower())) interval_mark_undefined("stage: non-finite midpoint");
+      for (int j = 0; j < M; ++j)
+        if (!std::isfinite(u.g[3 + j].lower()))
+          interval_mark_undefined("stage: non-finite midpoint derivative");
+      u.r = FI(0.0);
+      *result[i] = u;
+    }
+    // The remainder, sub-box by sub-box.
+    const int K = std::max(1, stage_subdivisions);
+    std::vector<std::vector<double>> cuts(M);
+    for (int j = 0; j < M; ++j) {
+      cuts[j].push_back(P[j].lower());
+      for (int i = 1; i < K; ++i)
+        cuts[j].push_back(P[j].lower() + (P[j].upper() - P[j].lower()) * double(i) / K);
+      cuts[j].push_back(P[j].upper());
+    }
+    long count = 1;
+    for (int j = 0; j < M; ++j) count *= K;
+    std::vector<bool> first(result.size(), true);
+    for (long s = 0; s < count; ++s) {
+      std::vector<TM2> sub, t;
+      long rest = s;
+      for (int j = 0; j < M; ++j) {
+        const int i = int(rest % K);
+        rest /= K;
+        sub.push_back(TM2::variable(FI(cuts[j][i], cuts[j][i + 1]), j));
+        // t_j of the whole box as a model over the sub-box.
+        const FI h = whole_symbols[j].g[j];
+        t.push_back(h.upper() > 0.0 ? (sub[j] - TM2(whole_symbols[j].c)) / TM2(h) : TM2(0.0));
+      }
+      StageA<TM2> S = stage_a<TM2>(c, loop_params<TM2>(sub));
+      const std::vector<TM2*> part = scalars(S);
+      for (std::size_t i = 0; i < result.size(); ++i) {
+        TM2 d = *part[i] - TM2(result[i]->c);
+        for (int j = 0; j < M; ++j) d -= TM2(result[i]->g[3 + j]) * t[j];
+        const FI R = d.range();
+        result[i]->r = first[i] ? R : hull(result[i]->r, R);
+        first[i] = false;
+      }
+    }
+    return out;
   }
 
   // Inside a RoundingGuard. Stage A over a parameter box P as Taylor models in the parameter
@@ -228,9 +315,7 @@ struct ServoIntervalModel::Impl {
     const bool saved = interval_detail::undefined_flag;
     clear_interval_undefined();
     if (stage_order == 2) {
-      std::vector<TM2> symbols;
-      for (int j = 0; j < m(); ++j) symbols.push_back(TM2::variable(P[j], j));
-      entry->tm = to_first_order(stage_a<TM2>(c, loop_params<TM2>(symbols)));
+      entry->tm = subdivided_stage(P);
     } else {
       std::vector<TM> symbols;
       for (int j = 0; j < m(); ++j) symbols.push_back(TM::variable(P[j], 3 + j));
@@ -350,10 +435,13 @@ const Eigen::Vector3d& ServoIntervalModel::desired_plane() const {
 long ServoIntervalModel::cache_hits() const {
   return impl_->hits;
 }
-void ServoIntervalModel::set_stage_order(int order) {
+void ServoIntervalModel::set_stage_order(int order, int subdivisions) {
   if (order != 1 && order != 2)
     throw std::invalid_argument("ServoIntervalModel::set_stage_order: order must be 1 or 2");
+  if (subdivisions < 1 || subdivisions > 8)
+    throw std::invalid_argument("ServoIntervalModel::set_stage_order: subdivisions in 1..8");
   impl_->stage_order = order;
+  impl_->stage_subdivisions = subdivisions;
   impl_->cache.clear();
 }
 

@@ -134,9 +134,11 @@ class ServoIntervalModel {
 
   // p: m intervals. From the models evaluate(x, p) uses (the same cache).
   ServoStageBox evaluate_stage(const IntervalVector& p) const;
-  // Order of the Taylor models in p of the parameter-only stage: 2 (the default; quadratic
-  // terms kept, the cubic rest bounded) or 1. Clears the stage cache.
-  void set_stage_order(int order);
+  // Models of the parameter-only stage over a parameter box: order 2 (the default) takes the
+  // value and derivatives at the box's midpoint and encloses the rest with second-order Taylor
+  // models on `subdivisions`^m sub-boxes (default 2); order 1 is one first-order Taylor model
+  // over the box. Clears the stage cache.
+  void set_stage_order(int order, int subdivisions = 2);
 
   // Statistics of the stage cache (p-only work: s*, L*, the pseudo-inverse of L*).
   long cache_hits() const;

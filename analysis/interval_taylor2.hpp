@@ -76,9 +76,9 @@ class TaylorModel2 {
 
   // Ranges over the box of the linear part, the quadratic part, and u - c.
   FI linear_range() const {
-    FI s(0.0);
-    for (int k = 0; k < N; ++k) s += FI(g[k].mag());
-    return FI(-s.upper(), s.upper());
+    double s = 0.0;  // rounds upward (RoundingGuard)
+    for (int k = 0; k < N; ++k) s += g[k].mag();
+    return FI(-s, s);
   }
   FI quadratic_range() const {
     FI s(0.0);

@@ -330,9 +330,11 @@ TEST(IntervalServo, StageEnclosuresHoldTheSystemsTaughtReferences) {
   }
 }
 
-// Second-order models of the stage: on the decoupled set at +-1 %, +-1 px, the widths of G(p) =
-// -lambda L*(p)^+ sum to about a tenth of the first-order ones (measured 0.21 vs 1.95), and at
-// +-2 %, +-2 px the stage stays defined where first-order models lose a pivot.
+// The stage's models on the decoupled set. At +-1 %, +-1 px the widths of G(p) = -lambda
+// L*(p)^+ summed are 1.95 with one first-order model and 0.137 with the default (midpoint value
+// and derivatives, second-order models on 2^4 sub-boxes for the rest); the sampled range sums
+// to 0.120. At +-5 %, +-5 px the default stays defined where a first-order model loses a pivot
+// already at +-2 %, and 3^4 sub-boxes are tighter than 2^4 (widths 2.6 and 14.4).
 TEST(IntervalServo, SecondOrderStageIsTighter) {
   Scenario s;
   s.task.features = FeatureSetKind::kDecoupled;
@@ -352,17 +354,37 @@ TEST(IntervalServo, SecondOrderStageIsTighter) {
       for (int j = 0; j < G.cols(); ++j) w += G(i, j).upper() - G(i, j).lower();
     return w;
   };
+  // The sampled range of G at +-1 %, +-1 px (corners and random points).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXd lo, hi;
+  for (int k = 0; k < 300; ++k) {
+    IntervalVector p(4);
+    p << Interval(1 + 0.01 * u(rng)), Interval(1 + 0.01 * u(rng)), Interval(u(rng)),
+        Interval(u(rng));
+    const ServoStageBox b = model.evaluate_stage(p);
+    const Eigen::MatrixXd g = b.G.unaryExpr([](const Interval& i) { return i.lower(); });
+    lo = k == 0 ? g : Eigen::MatrixXd(lo.cwiseMin(g));
+    hi = k == 0 ? g : Eigen::MatrixXd(hi.cwiseMax(g));
+  }
+  const double sampled = (hi - lo).sum();
   model.set_stage_order(1);
   const ServoStageBox first = model.evaluate_stage(box_of(0.01, 1.0));
   const ServoStageBox first_wide = model.evaluate_stage(box_of(0.02, 2.0));
   model.set_stage_order(2);
   const ServoStageBox second = model.evaluate_stage(box_of(0.01, 1.0));
-  const ServoStageBox second_wide = model.evaluate_stage(box_of(0.02, 2.0));
+  const ServoStageBox second_wide = model.evaluate_stage(box_of(0.05, 5.0));
+  model.set_stage_order(2, 3);
+  const ServoStageBox third_wide = model.evaluate_stage(box_of(0.05, 5.0));
   ASSERT_TRUE(first.defined);
   ASSERT_TRUE(second.defined);
-  EXPECT_LT(total_width(second.G), 0.15 * total_width(first.G));
+  EXPECT_GT(total_width(second.G), sampled);  // an enclosure
+  EXPECT_LT(total_width(second.G), 1.3 * sampled);
+  EXPECT_LT(total_width(second.G), 0.1 * total_width(first.G));
   EXPECT_FALSE(first_wide.defined);
-  EXPECT_TRUE(second_wide.defined);
+  ASSERT_TRUE(second_wide.defined);
+  ASSERT_TRUE(third_wide.defined);
+  EXPECT_LT(total_width(third_wide.G), 0.25 * total_width(second_wide.G));
 }
 
 TEST(IntervalServo, RefusesWhatItCannotEnclose) {

@@ -9,6 +9,9 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <random>
 #include <stdexcept>
 
@@ -660,28 +663,54 @@ int choose_split(const Box& b, const Box& root, const Eigen::VectorXd& hint, dou
 }
 
 // Proves (b) on region = H x P by bisection. Returns false when the budget ends first.
-bool prove_local(CertificationProblem& problem, const Box& region, const CertifyOptions& /*opt*/,
+// The local check on `region` (depth first), `batch` boxes at a time from the top of the stack,
+// evaluated in parallel on the workers (the problem and its clones) and decided in order.
+bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& region, int batch,
                  long max_boxes, Tree& tree, long& evaluated) {
   tree = Tree{};
   tree.D = region.dim();
   tree.add(region, 0);
-  std::vector<int> stack{0};
+  std::vector<int> stack{0}, ids;
+  std::vector<CertificationProblem::Local> local;
   while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    const Box b = tree.box(i);
-    const CertificationProblem::Local l = problem.local(b);
-    ++evaluated;
-    if (l.defined && l.valid && l.negative_definite) {
-      tree.nodes[i].verdict = BoxVerdict::kLocal;
-      continue;
+    ids.clear();
+    while (!stack.empty() && int(ids.size()) < std::max(1, batch)) {
+      ids.push_back(stack.back());
+      stack.pop_back();
     }
-    if (long(tree.nodes.size()) + 2 > max_boxes) return false;
-    const int d = choose_split(b, region, l.hint, 1e-4);
-    if (d < 0) return false;
-    const auto [a, c] = tree.split(i, b, d, split_point(b.lo(d), b.hi(d)));
-    stack.push_back(c);
-    stack.push_back(a);
+    local.assign(ids.size(), {});
+#ifdef _OPENMP
+    if (workers.size() > 1) {
+#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
+      for (int k = 0; k < int(ids.size()); ++k)
+        local[k] = workers[omp_get_thread_num()]->local(tree.box(ids[k]));
+    } else
+#endif
+    {
+      for (int k = 0; k < int(ids.size()); ++k) local[k] = workers[0]->local(tree.box(ids[k]));
+    }
+    std::vector<int> pushed;
+    for (int k = 0; k < int(ids.size()); ++k) {
+      const int i = ids[k];
+      const Box b = tree.box(i);
+      const CertificationProblem::Local& l = local[k];
+      ++evaluated;
+      if (l.defined && l.valid && l.negative_definite) {
+        tree.nodes[i].verdict = BoxVerdict::kLocal;
+        continue;
+      }
+      if (long(tree.nodes.size()) + 2 > max_boxes) return false;
+      const int d = choose_split(b, region, l.hint, 1e-4);
+      if (d < 0) return false;
+      const auto [a, c] = tree.split(i, b, d, split_point(b.lo(d), b.hi(d)));
+      pushed.push_back(c);
+      pushed.push_back(a);
+    }
+    // Children of the batch's first box end on top, as one box at a time would leave them.
+    for (int k = int(pushed.size()) - 2; k >= 0; k -= 2) {
+      stack.push_back(pushed[k]);      // c
+      stack.push_back(pushed[k + 1]);  // a
+    }
   }
   return true;
 }
@@ -700,6 +729,23 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   const int n = problem.state_dim(), m = problem.param_dim();
   const Box P = problem.param_box();
   const double s = opt.safety;
+  // The problem and its clones, one per thread.
+  std::vector<CertificationProblem*> workers = {&problem};
+  std::vector<std::unique_ptr<CertificationProblem>> clones;
+  {
+    int threads = opt.threads;
+#ifdef _OPENMP
+    if (threads <= 0) threads = omp_get_max_threads();
+#else
+    threads = 1;
+#endif
+    for (int t = 1; t < threads; ++t) {
+      std::unique_ptr<CertificationProblem> copy = problem.clone();
+      if (!copy) break;
+      workers.push_back(copy.get());
+      clones.push_back(std::move(copy));
+    }
+  }
 
   // 1. Falsification.
   std::optional<Counterexample> dec, val;
@@ -761,7 +807,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     const Box region = Box::concat(h, P);
     if (!(problem.lyapunov(region).upper() < c)) return false;
     Tree t;
-    if (!prove_local(problem, region, opt, budget, t, res.stats.local_boxes)) return false;
+    if (!prove_local(workers, region, opt.batch, budget, t, res.stats.local_boxes)) return false;
     const CertificationProblem::Equilibrium eq = problem.equilibrium(region);
     if (!eq.proved) return false;
     local_tree = std::move(t);
@@ -811,6 +857,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     res.stats.shell_boxes = res.stats.leaves = res.stats.outside = res.stats.inner = 0;
     res.stats.decrease = res.stats.level_cuts = 0;
     res.stats.max_depth = 0;
+    res.stats.threads = int(workers.size());
+    res.stats.batch = std::max(1, opt.batch);
     const auto t_bb = Clock::now();
     Tree tree;
     tree.D = n + m;
@@ -830,80 +878,126 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
         ++res.stats.level_cuts;
       }
     };
+    // Enclosures of a batch, computed in parallel on the problem and its clones. A box gets its
+    // shell evaluation when the level at the batch's start may still hold it (c only decreases,
+    // so a box skipped here is outside under any later c too).
+    struct Evaluated {
+      Interval V;
+      bool boundary = false, in_H = false, has_shell = false;
+      CertificationProblem::Shell sh;
+    };
+    auto evaluate_box = [&](CertificationProblem& pb, const Box& b, double c_now, Evaluated& ev) {
+      ev.V = pb.lyapunov(b);
+      const double vlo = ev.V.lower() - s * (ev.V.upper() - ev.V.lower());
+      ev.boundary = touches_boundary(b, root, n);
+      ev.in_H = H.contains(b.head(n));
+      if (vlo > c_now || ev.boundary) return;
+      if (ev.in_H && ev.V.upper() + s * (ev.V.upper() - ev.V.lower()) < eps) return;
+      ev.sh = pb.shell(b);
+      ev.has_shell = true;
+    };
+    const int batch = std::max(1, opt.batch);
+    std::vector<int> ids;
+    std::vector<Evaluated> evaluated;
     while (!queue.empty() && refusal.empty()) {
-      if (seconds_since(t0) > opt.budget_seconds || long(tree.nodes.size()) + 2 > opt.max_boxes) {
+      if (seconds_since(t0) > opt.budget_seconds ||
+          long(tree.nodes.size()) + 2 * batch > opt.max_boxes) {
         timed_out = true;
         break;
       }
-      const int i = queue.top().second;
-      queue.pop();
-      const Box b = tree.box(i);
-      const Interval V = problem.lyapunov(b);
-      const double vlo = V.lower() - s * (V.upper() - V.lower());
-      if (vlo > c) {
-        tree.nodes[i].verdict = BoxVerdict::kOutside;
-        continue;
+      ids.clear();
+      while (!queue.empty() && int(ids.size()) < batch) {
+        ids.push_back(queue.top().second);
+        queue.pop();
       }
-      const bool boundary = touches_boundary(b, root, n);
-      const bool in_H = H.contains(b.head(n));
-      if (!boundary && in_H && V.upper() + s * (V.upper() - V.lower()) < eps) {
-        tree.nodes[i].verdict = BoxVerdict::kInner;
-        continue;
+      evaluated.assign(ids.size(), Evaluated{});
+      const double c_batch = c;
+#ifdef _OPENMP
+      if (workers.size() > 1) {
+#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
+        for (int k = 0; k < int(ids.size()); ++k)
+          evaluate_box(*workers[omp_get_thread_num()], tree.box(ids[k]), c_batch, evaluated[k]);
+      } else
+#endif
+      {
+        for (int k = 0; k < int(ids.size()); ++k)
+          evaluate_box(problem, tree.box(ids[k]), c_batch, evaluated[k]);
       }
-      CertificationProblem::Shell sh;
-      if (!boundary) {
-        sh = problem.shell(b);
-        ++res.stats.shell_boxes;
-        const double w = sh.Vdot.upper() - sh.Vdot.lower();
-        const double svlo = sh.V.lower() - s * (sh.V.upper() - sh.V.lower());
-        if (sh.defined && sh.valid && sh.Vdot.upper() + s * w < 0.0 && (in_H || svlo > eps)) {
-          tree.nodes[i].verdict = BoxVerdict::kDecrease;
+      for (int k = 0; k < int(ids.size()); ++k) {
+        if (!refusal.empty()) {
+          queue.push({0.0, ids[k]});  // undecided (the run is refused anyway)
           continue;
         }
-        // A counterexample at the centre?
-        const CertificationProblem::Point pt = problem.point(b.mid());
-        if (pt.V <= c && pt.V >= eps && (!pt.defined || pt.margin <= 0.0 || pt.Vdot >= 0.0)) {
-          double v_cex = pt.V;
-          Counterexample cx;
-          cx.kind = (!pt.defined || pt.margin <= 0.0) ? "validity" : "decrease";
-          cx.z = b.mid(), cx.V = pt.V, cx.Vdot = pt.Vdot, cx.margin = pt.margin;
-          if (!fixed) {
-            Falsifier fz(problem, opt, Box::concat(problem.search_box(), P));
-            fz.floor = eps;
-            if (auto better = fz.local_search(b.mid(), cx.kind == "decrease", 200))
-              if (better->V < v_cex) cx = *better, v_cex = better->V;
-          }
-          res.counterexamples.push_back(cx);
-          cut(v_cex * (1.0 - opt.level_margin),
-              "a counterexample (" + cx.kind +
-                  ") lies inside the level set, at V = " + std::to_string(v_cex));
-          if (vlo > c) {
-            tree.nodes[i].verdict = BoxVerdict::kOutside;
+        const int i = ids[k];
+        const Box b = tree.box(i);
+        const Evaluated& ev = evaluated[k];
+        const Interval V = ev.V;
+        const double vlo = V.lower() - s * (V.upper() - V.lower());
+        if (vlo > c) {
+          tree.nodes[i].verdict = BoxVerdict::kOutside;
+          continue;
+        }
+        const bool boundary = ev.boundary;
+        const bool in_H = ev.in_H;
+        if (!boundary && in_H && V.upper() + s * (V.upper() - V.lower()) < eps) {
+          tree.nodes[i].verdict = BoxVerdict::kInner;
+          continue;
+        }
+        CertificationProblem::Shell sh;
+        if (!boundary) {
+          sh = ev.has_shell ? ev.sh : problem.shell(b);
+          ++res.stats.shell_boxes;
+          const double w = sh.Vdot.upper() - sh.Vdot.lower();
+          const double svlo = sh.V.lower() - s * (sh.V.upper() - sh.V.lower());
+          if (sh.defined && sh.valid && sh.Vdot.upper() + s * w < 0.0 && (in_H || svlo > eps)) {
+            tree.nodes[i].verdict = BoxVerdict::kDecrease;
             continue;
           }
+          // A counterexample at the centre?
+          const CertificationProblem::Point pt = problem.point(b.mid());
+          if (pt.V <= c && pt.V >= eps && (!pt.defined || pt.margin <= 0.0 || pt.Vdot >= 0.0)) {
+            double v_cex = pt.V;
+            Counterexample cx;
+            cx.kind = (!pt.defined || pt.margin <= 0.0) ? "validity" : "decrease";
+            cx.z = b.mid(), cx.V = pt.V, cx.Vdot = pt.Vdot, cx.margin = pt.margin;
+            if (!fixed) {
+              Falsifier fz(problem, opt, Box::concat(problem.search_box(), P));
+              fz.floor = eps;
+              if (auto better = fz.local_search(b.mid(), cx.kind == "decrease", 200))
+                if (better->V < v_cex) cx = *better, v_cex = better->V;
+            }
+            res.counterexamples.push_back(cx);
+            cut(v_cex * (1.0 - opt.level_margin),
+                "a counterexample (" + cx.kind +
+                    ") lies inside the level set, at V = " + std::to_string(v_cex));
+            if (vlo > c) {
+              tree.nodes[i].verdict = BoxVerdict::kOutside;
+              continue;
+            }
+          }
         }
+        Eigen::VectorXd hint = sh.hint;
+        if (boundary) {
+          // Only V decides here: split where V varies.
+          hint = Eigen::VectorXd::Zero(b.dim());
+          const int upto = problem.lyapunov_depends_on_parameters() ? b.dim() : n;
+          for (int k = 0; k < upto; ++k)
+            hint(k) = (b.hi(k) - b.lo(k)) / std::max(1e-300, root.hi(k) - root.lo(k));
+        }
+        const int d = choose_split(b, root, hint, opt.min_relative_width);
+        if (d < 0) {
+          // Smallest size and not proved: the level goes below this box.
+          cut(vlo * (1.0 - 1e-9), "a box at the smallest size could not be proved, at V >= " +
+                                      std::to_string(V.lower()));
+          tree.nodes[i].verdict = BoxVerdict::kOutside;
+          continue;
+        }
+        const auto children = tree.split(i, b, d, split_point(b.lo(d), b.hi(d)));
+        res.stats.max_depth = std::max(res.stats.max_depth, tree.nodes[children.first].depth);
+        const double lb = std::max(0.0, vlo);
+        queue.push({lb, children.first});
+        queue.push({lb, children.second});
       }
-      Eigen::VectorXd hint = sh.hint;
-      if (boundary) {
-        // Only V decides here: split where V varies.
-        hint = Eigen::VectorXd::Zero(b.dim());
-        const int upto = problem.lyapunov_depends_on_parameters() ? b.dim() : n;
-        for (int k = 0; k < upto; ++k)
-          hint(k) = (b.hi(k) - b.lo(k)) / std::max(1e-300, root.hi(k) - root.lo(k));
-      }
-      const int d = choose_split(b, root, hint, opt.min_relative_width);
-      if (d < 0) {
-        // Smallest size and not proved: the level goes below this box.
-        cut(vlo * (1.0 - 1e-9),
-            "a box at the smallest size could not be proved, at V >= " + std::to_string(V.lower()));
-        tree.nodes[i].verdict = BoxVerdict::kOutside;
-        continue;
-      }
-      const auto children = tree.split(i, b, d, split_point(b.lo(d), b.hi(d)));
-      res.stats.max_depth = std::max(res.stats.max_depth, tree.nodes[children.first].depth);
-      const double lb = std::max(0.0, vlo);
-      queue.push({lb, children.first});
-      queue.push({lb, children.second});
     }
     res.stats.seconds_branch_and_bound = seconds_since(t_bb);
     res.stats.timed_out = timed_out;

@@ -139,6 +139,9 @@ class CertificationProblem {
   };
   // An equilibrium for every p of `region`'s parameters, inside its states.
   virtual Equilibrium equilibrium(const Box& region) = 0;
+  // An independent copy for another thread (lyapunov and shell are then called concurrently on
+  // the copies), or nullptr: the branch and bound then runs on one thread.
+  virtual std::unique_ptr<CertificationProblem> clone() const { return nullptr; }
 };
 
 struct CertifyOptions {
@@ -159,6 +162,11 @@ struct CertifyOptions {
   // Without a fixed level: fixed levels 0.1, 0.2, 0.3, 0.45, 0.6, 0.75, 0.9 of the starting
   // level while they are certified, then the starting level with cuts; the largest wins.
   bool ladder = true;
+  // The branch and bound pops `batch` boxes at a time, encloses V and dV/dt on them in
+  // parallel (threads; 0: OpenMP's default; problems without clone() use one), then decides
+  // them in order. The result depends on batch, never on threads.
+  int threads = 1;
+  int batch = 32;
 };
 
 struct Counterexample {
@@ -176,6 +184,7 @@ struct CertifyStats {
   double seconds_total = 0.0;
   bool timed_out = false;
   int max_depth = 0;
+  int threads = 1, batch = 1;  // of the branch and bound
 };
 
 struct CertifyResult {
@@ -278,6 +287,9 @@ class VectorFieldProblem : public CertificationProblem {
   Local local(const Box& z) override;
   Point point(const Eigen::VectorXd& z) override;
   Equilibrium equilibrium(const Box& region) override;
+  std::unique_ptr<CertificationProblem> clone() const override {
+    return std::make_unique<VectorFieldProblem>(*this);
+  }
 
  private:
   Box search_, params_;

@@ -574,6 +574,8 @@ std::string certificate_json(const ServoCertificate& cert) {
                   {"level_cuts", r.stats.level_cuts},
                   {"max_depth", r.stats.max_depth},
                   {"timed_out", r.stats.timed_out},
+                  {"threads", r.stats.threads},
+                  {"batch", r.stats.batch},
                   {"seconds_falsification", r.stats.seconds_falsification},
                   {"seconds_local", r.stats.seconds_local},
                   {"seconds_branch_and_bound", r.stats.seconds_branch_and_bound},

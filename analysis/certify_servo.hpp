@@ -55,6 +55,10 @@ class ServoCertificationProblem : public CertificationProblem {
   Local local(const Box& z) override;
   Point point(const Eigen::VectorXd& z) override;
   Equilibrium equilibrium(const Box& region) override;
+  // Shares the model (ServoIntervalModel is safe to evaluate from several threads).
+  std::unique_ptr<CertificationProblem> clone() const override {
+    return std::make_unique<ServoCertificationProblem>(*this);
+  }
 
   const ServoCandidate& candidate() const { return cand_; }
 

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <type_traits>
 
 #include <slvs/analysis/interval_fast.hpp>
@@ -210,9 +211,10 @@ struct ServoIntervalModel::Impl {
     bool defined = false;
   };
   mutable std::map<std::vector<double>, std::shared_ptr<const StageEntry>> cache;
-  mutable long hits = 0, misses = 0;
-  int stage_order = 2;         // Taylor-model order of stage A
-  int stage_subdivisions = 2;  // per parameter, for the remainder of the second-order stage
+  mutable long hits = 0, misses = 0;  // misses: boxes computed and inserted
+  mutable std::mutex mutex;           // guards the cache, its counters and last_stage
+  int stage_order = 2;                // Taylor-model order of stage A
+  int stage_subdivisions = 2;         // per parameter, for the remainder of the second-order stage
   // Double evaluation: stage A at the last p.
   mutable Eigen::VectorXd last_p;
   mutable std::shared_ptr<StageA<double>> last_stage;
@@ -304,13 +306,14 @@ struct ServoIntervalModel::Impl {
   std::shared_ptr<const StageEntry> stage(const std::vector<FI>& P) const {
     std::vector<double> key;
     for (const FI& v : P) key.push_back(v.lower()), key.push_back(v.upper());
-    auto it = cache.find(key);
-    if (it != cache.end()) {
-      ++hits;
-      return it->second;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = cache.find(key);
+      if (it != cache.end()) {
+        ++hits;
+        return it->second;
+      }
     }
-    ++misses;
-    if (cache.size() > 50000) cache.clear();
     auto entry = std::make_shared<StageEntry>();
     const bool saved = interval_detail::undefined_flag;
     clear_interval_undefined();
@@ -323,8 +326,12 @@ struct ServoIntervalModel::Impl {
     }
     entry->defined = !interval_undefined();
     interval_detail::undefined_flag = saved;
-    cache.emplace(std::move(key), entry);
-    return entry;
+    // Another thread may have computed the same box meanwhile: the values are the same.
+    std::lock_guard<std::mutex> lock(mutex);
+    if (cache.size() > 50000) cache.clear();
+    const auto [it, inserted] = cache.emplace(std::move(key), entry);
+    if (inserted) ++misses;
+    return it->second;
   }
 };
 
@@ -487,20 +494,25 @@ ServoPoint ServoIntervalModel::evaluate(const Eigen::Vector3d& x, const Eigen::V
   ServoPoint out;
   double margin = std::numeric_limits<double>::infinity();
   if (!jacobians) {
-    if (!im.last_stage || im.last_p.size() != p.size() || im.last_p != p) {
-      std::vector<double> pv(p.data(), p.data() + m);
-      im.last_stage = std::make_shared<StageA<double>>(stage_a<double>(im.c, im.loop_params(pv)));
-      im.last_p = p;
+    std::shared_ptr<const StageA<double>> stage;
+    {
+      std::lock_guard<std::mutex> lock(im.mutex);
+      if (!im.last_stage || im.last_p.size() != p.size() || im.last_p != p) {
+        std::vector<double> pv(p.data(), p.data() + m);
+        im.last_stage = std::make_shared<StageA<double>>(stage_a<double>(im.c, im.loop_params(pv)));
+        im.last_p = p;
+      }
+      stage = im.last_stage;
     }
     std::vector<double> pv(p.data(), p.data() + m);
     LoopValue<double> v;
-    evaluate_loop<double>(im.c, x, im.loop_params(pv), *im.last_stage, nullptr, v);
+    evaluate_loop<double>(im.c, x, im.loop_params(pv), *stage, nullptr, v);
     out.f = v.f;
     out.e = v.e;
     for (std::size_t i = 0; i < v.margins.value.size(); ++i)
       margin = std::min(margin, v.margins.value[i] * v.margins.scale[i]);
-    for (std::size_t i = 0; i < im.last_stage->margins.value.size(); ++i)
-      margin = std::min(margin, im.last_stage->margins.value[i] * im.last_stage->margins.scale[i]);
+    for (std::size_t i = 0; i < stage->margins.value.size(); ++i)
+      margin = std::min(margin, stage->margins.value[i] * stage->margins.scale[i]);
   } else {
     std::vector<D8> pd;
     for (int j = 0; j < m; ++j) pd.push_back(D8(p(j), kMaxDim, 3 + j));

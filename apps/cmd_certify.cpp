@@ -2,7 +2,8 @@
 // loop under boxes of calibration error (analysis/certify_servo.hpp, docs/certify.md).
 //
 //   slvs certify --scenario FILE --param KEY=LO:HI [...] [--lyapunov quadratic|error]
-//                [--budget SECONDS] [--level C] [--out DIR] [--set ...] [--no-plot] [--quiet]
+//                [--budget SECONDS] [--level C] [--threads T] [--out DIR] [--set ...]
+//                [--no-plot] [--quiet]
 //   slvs check-certificate FILE [--threads T] [--first-failure] [--quiet]
 //
 // certify writes DIR/certificate.json, scenario.toml, basin_slices.csv and certificate.png
@@ -40,6 +41,7 @@ struct CertifyCli {
   std::string lyapunov = "quadratic";
   double budget = 60.0;
   double level = 0.0;
+  int threads = 0;
   std::string out;
   int slice_points = 15;
   bool improve = false;
@@ -124,6 +126,8 @@ int run(const CertifyCli& cli) {
   options.kind = cli.lyapunov == "error" ? CandidateKind::kError : CandidateKind::kQuadratic;
   options.improve = cli.improve;
   options.certify.budget_seconds = cli.budget;
+  if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
+  options.certify.threads = cli.threads;
   if (cli.level_option->count() > 0) options.certify.level = cli.level;
   if (!cli.quiet)
     std::cerr << "certify: falsification, then branch and bound (budget " << cli.budget << " s)\n";
@@ -221,6 +225,10 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
       sub->add_option("--level", cli->level,
                       "Certify this level c (refused if anything fails) instead of the largest")
           ->type_name("C");
+  sub->add_option("--threads", cli->threads,
+                  "Threads of the branch and bound (default 0: all cores; the result does not "
+                  "depend on it)")
+      ->type_name("T");
   sub->add_flag("--improve", cli->improve, "Improve the quadratic P by NLopt first");
   sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
       ->type_name("N")

@@ -157,10 +157,12 @@ void print(const char* name, const ServoCertificate& cert) {
 }
 
 // The target: focal scale in [0.9, 1.1], principal point offsets in [-10, 10] px, in
-// under 60 s. NOT MET: the parameter-only stage (s*(p), L*(p) and its pseudo-inverse as
-// first-order Taylor models) has remainders 50-100x the true variation of G(p) at +-1 % / +-1 px
-// and is undefined from about +-2 % / +-2 px, so the parameter box must be split (191 pieces,
-// 47 s at +-2 %; the local check gives up at the full box). docs/certify.md, "What fails".
+// under 60 s. NOT MET. The parameter-only stage is now tight (midpoint value and derivatives
+// plus second-order models on sub-boxes: G(p) within 1.14x of its sampled range at +-1 %), and
+// +-5 % / +-5 px is certified at c = 0.005 in 32 s on 2 threads (1,899 parameter boxes, 610k
+// shell boxes); at the target box the local check needs eps = 1e-6 and more than the default
+// number of boxes, and the shell does not finish at c = 0.005 within 240 s (1.8M boxes).
+// docs/certify.md, "What fails".
 TEST(CertifyServo, DISABLED_DecoupledTaughtUnderCalibrationErrors) {
   const auto t0 = std::chrono::steady_clock::now();
   const ServoCertificate cert = certify_box(0.1, 10.0, 50);
@@ -198,6 +200,41 @@ TEST(CertifyServo, LadderReachesTheFalsificationBoundOnASmallBox) {
   EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound);
   EXPECT_LE(cert.result.level, cert.result.falsification_bound);
   EXPECT_LT(cert.result.stats.shell_boxes, 50000);
+}
+
+// +-2 %, +-2 px (a fifth of the target's widths): the ladder reaches the falsification bound
+// (measured: 0.0325 of 0.0328, 10k shell boxes; first-order stage models reached 0.0033 within
+// 40 s).
+TEST(CertifyServo, LadderReachesTheBoundAtTwoPercent) {
+  const ServoCertificate cert = certify_box(0.02, 2.0, 120);
+  print("decoupled [0.98, 1.02] x [-2, 2] px, ladder", cert);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound);
+  EXPECT_LE(cert.result.level, cert.result.falsification_bound);
+}
+
+// The branch and bound evaluates batches in parallel and decides them in order: the result is
+// the same on 1 and 2 threads, box for box.
+TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {
+  CertifyResult results[2];
+  for (int t = 0; t < 2; ++t) {
+    ServoCertifyOptions opt;
+    opt.certify.budget_seconds = 600;
+    opt.certify.level = 0.02;
+    opt.certify.threads = t + 1;
+    results[t] = certify_servo(decoupled_scenario(), calibration_box(0.01, 1.0), opt).result;
+    ASSERT_EQ(results[t].verdict, "certified") << results[t].detail;
+  }
+  EXPECT_EQ(results[1].stats.threads, 2);
+  EXPECT_EQ(results[0].level, results[1].level);
+  EXPECT_EQ(results[0].eps, results[1].eps);
+  EXPECT_EQ(results[0].stats.shell_boxes, results[1].stats.shell_boxes);
+  EXPECT_EQ(results[0].stats.local_boxes, results[1].stats.local_boxes);
+  EXPECT_EQ(results[0].stats.leaves, results[1].stats.leaves);
+  EXPECT_EQ(results[0].stats.decrease, results[1].stats.decrease);
+  EXPECT_EQ(results[0].stats.max_depth, results[1].stats.max_depth);
+  EXPECT_EQ(results[0].shell.count(BoxVerdict::kDecrease),
+            results[1].shell.count(BoxVerdict::kDecrease));
 }
 
 // Soundness: random starts inside the certified set (V <= c within the root box), every

@@ -797,6 +797,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   const Box root = Box::concat(B, P);
 
   // 2. The local region: eps and H.
+  if (opt.progress)
+    opt.progress("local stability check (starting level " + std::to_string(c) + ")");
   const auto t_local = Clock::now();
   Tree local_tree;
   Box H;
@@ -897,6 +899,9 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       ev.has_shell = true;
     };
     const int batch = std::max(1, opt.batch);
+    if (opt.progress)
+      opt.progress("branch and bound at c = " + std::to_string(c) + (fixed ? " (fixed)" : ""));
+    double last_report = seconds_since(t0);
     std::vector<int> ids;
     std::vector<Evaluated> evaluated;
     while (!queue.empty() && refusal.empty()) {
@@ -904,6 +909,13 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
           long(tree.nodes.size()) + 2 * batch > opt.max_boxes) {
         timed_out = true;
         break;
+      }
+      if (opt.progress && seconds_since(t0) - last_report > 5.0) {
+        last_report = seconds_since(t0);
+        opt.progress("c = " + std::to_string(c) + ": " + std::to_string(res.stats.shell_boxes) +
+                     " shell boxes, " + std::to_string(queue.size()) + " pending, " +
+                     std::to_string(int(last_report)) + " s of " +
+                     std::to_string(int(opt.budget_seconds)) + " s");
       }
       ids.clear();
       while (!queue.empty() && int(ids.size()) < batch) {

@@ -167,6 +167,9 @@ struct CertifyOptions {
   // them in order. The result depends on batch, never on threads.
   int threads = 1;
   int batch = 32;
+  // Progress lines (the phase, the level, boxes, elapsed seconds), about every 5 s of the
+  // branch and bound and at each phase; none when empty.
+  std::function<void(const std::string&)> progress;
 };
 
 struct Counterexample {

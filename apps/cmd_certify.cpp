@@ -128,6 +128,10 @@ int run(const CertifyCli& cli) {
   options.certify.budget_seconds = cli.budget;
   if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
   options.certify.threads = cli.threads;
+  if (!cli.quiet)
+    options.certify.progress = [](const std::string& line) {
+      std::cerr << "certify: " << line << "\n";
+    };
   if (cli.level_option->count() > 0) options.certify.level = cli.level;
   if (!cli.quiet)
     std::cerr << "certify: falsification, then branch and bound (budget " << cli.budget << " s)\n";

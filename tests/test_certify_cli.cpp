@@ -28,6 +28,7 @@ TEST_F(CertifyCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"--param errors.k1=0:1", "errors.k1"},
       {"--param errors.fx_scale=0.99:1.01 --lyapunov cubic", "--lyapunov"},
       {"--param errors.fx_scale=0.99:1.01 --budget -1", "--budget"},
+      {"--param errors.fx_scale=0.99:1.01 --threads -2", "--threads"},
       {"--param errors.fx_scale=0.99:1.01 --level 0", "--level"},
       {"", "--param"},
   };

@@ -160,29 +160,6 @@ Interval rigorous_atan(const Interval& x) {
   return atan_fi(FI(x)).to_interval();
 }
 
-// A second-order model in the parameter symbols (0..m-1) as a first-order one in the box's
-// symbols (3..3+m-1): the quadratic part's range joins the remainder.
-TM to_first_order(const TM2& a) {
-  TM u;
-  u.c = a.c;
-  for (int j = 0; j < kSlots; ++j) u.g[3 + j] = a.g[j];
-  u.r = a.r + a.quadratic_range();
-  return u;
-}
-
-StageA<TM> to_first_order(const StageA<TM2>& A) {
-  StageA<TM> out;
-  auto l = [](const TM2& v) { return to_first_order(v); };
-  out.s_star = A.s_star.unaryExpr(l);
-  out.a_star = l(A.a_star);
-  out.L_star = A.L_star.unaryExpr(l);
-  out.G = A.G.unaryExpr(l);
-  out.gain = l(A.gain);
-  for (std::size_t i = 0; i < A.margins.value.size(); ++i)
-    out.margins.add(l(A.margins.value[i]), A.margins.scale[i]);
-  return out;
-}
-
 // Every scalar of stage A, in a fixed order (the same for every scalar type).
 template <class T>
 std::vector<T*> scalars(StageA<T>& A) {
@@ -340,12 +317,12 @@ StageA<ADT> lift(const StageA<TM>& A) {
   StageA<ADT> out;
   auto l = [](const TM& v) { return ADT(v); };
   out.s_star = A.s_star.unaryExpr(l);
-  out.a_star = ADT(A.a_star);
+  out.a_star = l(A.a_star);
   out.L_star = A.L_star.unaryExpr(l);
   out.G = A.G.unaryExpr(l);
-  out.gain = ADT(A.gain);
+  out.gain = l(A.gain);
   for (std::size_t i = 0; i < A.margins.value.size(); ++i)
-    out.margins.add(ADT(A.margins.value[i]), A.margins.scale[i]);
+    out.margins.add(l(A.margins.value[i]), A.margins.scale[i]);
   return out;
 }
 

@@ -190,27 +190,28 @@ TEST(CertifyServo, DecoupledTaughtUnderSmallCalibrationErrors) {
 }
 
 // The largest level within a budget: the ladder climbs to the rung below the falsification bound
-// (a spot reaching the image border). The shell's splitting rule decides whether it gets there:
-// when the parameters took a share of the Taylor remainder by their width alone, they were split
-// high in the tree and this run stopped at 0.1 of the bound after 98k boxes.
-TEST(CertifyServo, LadderReachesTheFalsificationBoundOnASmallBox) {
-  const ServoCertificate cert = certify_box(0.005, 0.5, 60);
-  print("decoupled [0.995, 1.005] x [-0.5, 0.5] px, ladder", cert);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
-  EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound);
-  EXPECT_LE(cert.result.level, cert.result.falsification_bound);
-  EXPECT_LT(cert.result.stats.shell_boxes, 50000);
-}
-
-// +-2 %, +-2 px (a fifth of the target's widths): the ladder reaches the falsification bound
-// (measured: 0.0325 of 0.0328, 10k shell boxes; first-order stage models reached 0.0033 within
-// 40 s).
-TEST(CertifyServo, LadderReachesTheBoundAtTwoPercent) {
-  const ServoCertificate cert = certify_box(0.02, 2.0, 120);
-  print("decoupled [0.98, 1.02] x [-2, 2] px, ladder", cert);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
-  EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound);
-  EXPECT_LE(cert.result.level, cert.result.falsification_bound);
+// (a spot reaching the image border).
+// * +-0.5 %, +-0.5 px: the shell's splitting rule decides whether it gets there. When the
+//   parameters took a share of the Taylor remainder by their width alone, they were split high
+//   in the tree and this run stopped at 0.1 of the bound after 98k boxes.
+// * +-2 %, +-2 px (a fifth of the target's widths): measured 0.0325 of 0.0328 with 10k shell
+//   boxes; with first-order models of the parameter-only stage it reached 0.0033 within 40 s.
+TEST(CertifyServo, LadderReachesTheFalsificationBound) {
+  struct Case {
+    const char* name;
+    double focal, pixels;
+    long max_shell_boxes;
+  };
+  for (const Case& k :
+       {Case{"decoupled [0.995, 1.005] x [-0.5, 0.5] px, ladder", 0.005, 0.5, 50000},
+        Case{"decoupled [0.98, 1.02] x [-2, 2] px, ladder", 0.02, 2.0, 100000}}) {
+    const ServoCertificate cert = certify_box(k.focal, k.pixels, 120);
+    print(k.name, cert);
+    ASSERT_EQ(cert.result.verdict, "certified") << k.name << ": " << cert.result.detail;
+    EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound) << k.name;
+    EXPECT_LE(cert.result.level, cert.result.falsification_bound) << k.name;
+    EXPECT_LT(cert.result.stats.shell_boxes, k.max_shell_boxes) << k.name;
+  }
 }
 
 // The branch and bound evaluates batches in parallel and decides them in order: the result is

@@ -2,8 +2,10 @@
 // a box of calibration errors: focal scales fx, fy in [1 - 0.1 s, 1 + 0.1 s], principal point
 // offsets u0, v0 in [-10 s, 10 s] px, s the fraction of the target box (s = 1: +-10 %,
 // +-10 px). Counters: boxes evaluated by the branch and bound (shell, local), leaves, the
-// level c (fixed at 0.005, so that the work, not the level, varies with the width), and
-// certified (1 / 0). Run: build/bench/bench_certify --benchmark_counters_tabular=true
+// level c (fixed at 0.005, so that the work, not the level, varies with the width), the
+// parameter boxes met, threads and certified (1 / 0). Arguments: s x 1000, threads (the
+// result does not depend on them; the time does). Run:
+//   build/bench/bench_certify --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
 #include <slvs/analysis/certify_servo.hpp>
@@ -14,6 +16,7 @@ using namespace slvs;
 
 void BM_CertifyDecoupled(benchmark::State& state) {
   const double s = double(state.range(0)) / 1000.0;
+  const int threads = int(state.range(1));
   Scenario scenario;
   scenario.task.features = FeatureSetKind::kDecoupled;
   scenario.task.desired = DesiredSource::kTaught;
@@ -25,8 +28,9 @@ void BM_CertifyDecoupled(benchmark::State& state) {
       {ServoParameter::kU0Offset, -10 * s, 10 * s},
       {ServoParameter::kV0Offset, -10 * s, 10 * s}};
   ServoCertifyOptions opt;
-  opt.certify.budget_seconds = 60;
+  opt.certify.budget_seconds = 120;
   opt.certify.level = 0.005;
+  opt.certify.threads = threads;
   ServoCertificate cert;
   for (auto _ : state) cert = certify_servo(scenario, box, opt);
   const CertifyResult& r = cert.result;
@@ -37,17 +41,21 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   state.counters["local_boxes"] = double(r.stats.local_boxes);
   state.counters["leaves"] = double(r.stats.leaves);
   state.counters["parameter_boxes"] = double(cert.parameter_boxes);
+  state.counters["threads"] = threads;
 }
 
-// s = 0.0125, 0.025, 0.05, 0.1, 0.2 (x 1000), then the target s = 1 (refused: see
-// docs/certify.md).
+// s = 0.0125 ... 0.5 (x 1000) on one thread, then the target s = 1 (refused: see
+// docs/certify.md), then s = 0.2 and 0.5 on two threads (the same boxes).
 BENCHMARK(BM_CertifyDecoupled)
-    ->Arg(12)
-    ->Arg(25)
-    ->Arg(50)
-    ->Arg(100)
-    ->Arg(200)
-    ->Arg(1000)
+    ->Args({12, 1})
+    ->Args({25, 1})
+    ->Args({50, 1})
+    ->Args({100, 1})
+    ->Args({200, 1})
+    ->Args({500, 1})
+    ->Args({1000, 1})
+    ->Args({200, 2})
+    ->Args({500, 2})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

@@ -18,7 +18,7 @@ trap 'rm -rf "$work"' EXIT
 scenario="$root/scenarios/default.toml"
 echo "set,width_fraction,fx_lo,fx_hi,pp_px,verdict,level,eps,falsification_bound,shell_boxes,leaves,local_boxes,seconds,detail" > "$work/certify.csv"
 for set in decoupled robust; do
-  for s in 0.0025 0.005 0.01 0.02 0.05 0.1 0.2; do
+  for s in 0.0025 0.005 0.01 0.02 0.05 0.1 0.2 0.5 1; do
     lo=$(python3 -c "print(1-0.1*$s)"); hi=$(python3 -c "print(1+0.1*$s)"); px=$(python3 -c "print(10*$s)")
     out="$work/$set-$s"
     plot=--no-plot

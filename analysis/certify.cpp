@@ -666,13 +666,15 @@ int choose_split(const Box& b, const Box& root, const Eigen::VectorXd& hint, dou
 // The local check on `region` (depth first), `batch` boxes at a time from the top of the stack,
 // evaluated in parallel on the workers (the problem and its clones) and decided in order.
 bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& region, int batch,
-                 long max_boxes, Tree& tree, long& evaluated) {
+                 long max_boxes, const std::function<bool()>& out_of_time, Tree& tree,
+                 long& evaluated) {
   tree = Tree{};
   tree.D = region.dim();
   tree.add(region, 0);
   std::vector<int> stack{0}, ids;
   std::vector<CertificationProblem::Local> local;
   while (!stack.empty()) {
+    if (out_of_time()) return false;
     ids.clear();
     while (!stack.empty() && int(ids.size()) < std::max(1, batch)) {
       ids.push_back(stack.back());
@@ -803,13 +805,20 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   Tree local_tree;
   Box H;
   double eps = 0.0;
+  bool local_timed_out = false;  // the time budget ended inside the local check
+  const std::function<bool()> out_of_time = [&] {
+    local_timed_out = local_timed_out || seconds_since(t0) > opt.budget_seconds;
+    return local_timed_out;
+  };
+  const std::string local_budget_ended = "the time budget ended in the local stability check";
   auto local_ok = [&](double e, long budget) -> bool {
     const Box h = problem.inner_box(e);
     if (!B.contains(h)) return false;
     const Box region = Box::concat(h, P);
     if (!(problem.lyapunov(region).upper() < c)) return false;
     Tree t;
-    if (!prove_local(workers, region, opt.batch, budget, t, res.stats.local_boxes)) return false;
+    if (!prove_local(workers, region, opt.batch, budget, out_of_time, t, res.stats.local_boxes))
+      return false;
     const CertificationProblem::Equilibrium eq = problem.equilibrium(region);
     if (!eq.proved) return false;
     local_tree = std::move(t);
@@ -821,7 +830,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     eps = *opt.eps;
     if (!(eps > 0.0 && eps < c) || !local_ok(eps, opt.max_local_boxes))
       return finish(opt.level ? "refused" : "failed",
-                    "the local stability check fails on the region of V <= eps");
+                    local_timed_out ? local_budget_ended
+                                    : "the local stability check fails on the region of V <= eps");
   } else {
     // Largest eps (log-bisection) for which (b) and (c) are proved with a small budget.
     double good = 0.0, bad = 0.02 * c;  // a small inner region leaves room for the ladder
@@ -830,19 +840,22 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       good = bad;
     } else {
       double lo_try = bad * 1e-10;
-      if (!local_ok(lo_try, budget))
+      if (local_timed_out || !local_ok(lo_try, budget))
         return finish(opt.level ? "refused" : "failed",
-                      "local exponential stability could not be proved near the equilibrium");
+                      local_timed_out
+                          ? local_budget_ended
+                          : "local exponential stability could not be proved near the equilibrium");
       good = lo_try;
-      for (int it = 0; it < 6; ++it) {
+      for (int it = 0; it < 6 && !local_timed_out; ++it) {
         const double mid = std::sqrt(good * bad);
         if (local_ok(mid, budget))
           good = mid;
         else
           bad = mid;
       }
-      // Re-prove at the chosen eps (local_tree holds the last success).
-      if (!local_ok(good, opt.max_local_boxes))
+      // Re-prove at the chosen eps with the full box budget (when time is left; local_tree,
+      // H and the equilibrium hold the last success, which is at eps = good).
+      if (!local_timed_out && !local_ok(good, opt.max_local_boxes) && !local_timed_out)
         return finish("failed", "local stability check not reproducible");
     }
     eps = good;

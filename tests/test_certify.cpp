@@ -214,6 +214,20 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
   }
 }
 
+// The time budget also bounds the local check: on the target box its eps search takes about
+// 45 s, and with a 1 s budget the run stops there and says so.
+TEST(CertifyServo, TheBudgetBoundsTheLocalCheck) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ServoCertificate cert = certify_box(0.1, 10.0, 1.0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(cert.result.verdict, "failed");
+  EXPECT_NE(cert.result.detail.find("time budget ended in the local stability check"),
+            std::string::npos)
+      << cert.result.detail;
+  EXPECT_LT(seconds, 10.0);  // the budget plus the falsification and one batch of local boxes
+}
+
 // The branch and bound evaluates batches in parallel and decides them in order: the result is
 // the same on 1 and 2 threads, box for box.
 TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {

@@ -286,19 +286,9 @@ bool certainly_positive_definite(const IntervalMatrix& M, double safety) {
     if (interval_cholesky_positive(C)) return true;
   }
   // Interval Cholesky of M - margin I.
-  IntervalMatrix L = IntervalMatrix::Constant(n, n, Interval(0.0));
-  for (int j = 0; j < n; ++j) {
-    Interval s = M(j, j) - margin;
-    for (int k = 0; k < j; ++k) s -= square(L(j, k));
-    if (!(s.lower() > 0.0)) return false;
-    L(j, j) = sqrt(s);
-    for (int i = j + 1; i < n; ++i) {
-      Interval t = M(i, j);
-      for (int k = 0; k < j; ++k) t -= L(i, k) * L(j, k);
-      L(i, j) = t / L(j, j);
-    }
-  }
-  return true;
+  IntervalMatrix shifted = M;
+  for (int i = 0; i < n; ++i) shifted(i, i) = M(i, i) - margin;
+  return interval_cholesky_positive(shifted);
 }
 
 Box ellipsoid_box(const Eigen::MatrixXd& P, const Eigen::VectorXd& center, double c, double scale) {

@@ -369,31 +369,7 @@ ServoIntervalModel::ServoIntervalModel(const Scenario& scenario,
   for (ServoParameter p : im.params) im.slot_of.push_back(int(p));
   for (int i = 0; i < kSlots; ++i) im.nominal_slots(i) = nominal_slot(scenario, i);
 
-  const ServoSystem& sys = im.sys;
-  Constants& c = im.c;
-  c.fx = sys.model_camera.fx, c.fy = sys.model_camera.fy;
-  c.u0 = sys.model_camera.u0, c.v0 = sys.model_camera.v0;
-  c.width = sys.model_camera.width, c.height = sys.model_camera.height;
-  c.true_sensor = sys.true_sensor;
-  c.model_sensor = sys.model_sensor;
-  c.hand_eye = sys.hand_eye;
-  c.plane_dof = sys.plane_dof_only;
-  c.interaction = ctl.interaction;
-  c.taught = scenario.task.desired == DesiredSource::kTaught;
-  c.features = &im.sys.features;
-  c.area_angles = std::holds_alternative<AreaAnglesFeatures>(sys.features);
-  const PlaneDepth<double> xd = plane_in_camera(sys, sys.desired_pose);
-  c.x_desired = Eigen::Vector3d(xd.alpha, xd.beta, xd.gamma);
-  c.n_e = int(sys.s_star.size());
-  c.s_star_model = sys.s_star;
-  c.L_star_model = sys.L_star;
-  if (c.area_angles) {
-    const ImagePoints<double>& d = sys.desired_points;
-    const double cr = cross2<double>(d[0] - d[2], d[1] - d[3]);
-    if (cr == 0.0) throw ServoError("task.features: area_angles: zero area at the desired pose");
-    c.area_sign = cr > 0 ? 1.0 : -1.0;
-    c.model_area_star = std::get<AreaAnglesFeatures>(sys.features).reference_area;
-  }
+  im.c = loop_constants(im.sys, ctl.interaction, scenario.task.desired == DesiredSource::kTaught);
 }
 
 ServoIntervalModel::~ServoIntervalModel() = default;
@@ -426,6 +402,7 @@ void ServoIntervalModel::set_stage_order(int order, int subdivisions) {
     throw std::invalid_argument("ServoIntervalModel::set_stage_order: subdivisions in 1..8");
   impl_->stage_order = order;
   impl_->stage_subdivisions = subdivisions;
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->cache.clear();
 }
 

@@ -88,6 +88,38 @@ struct Constants {
   MatX6<double> L_star_model;
 };
 
+// The constants of the loop for a built system (build_servo_system; `system` must outlive the
+// result, which points to its feature set). Throws ServoError when area_angles has a zero area
+// at the desired pose.
+inline Constants loop_constants(const ServoSystem& system, InteractionChoice interaction,
+                                bool taught) {
+  Constants c;
+  c.fx = system.model_camera.fx, c.fy = system.model_camera.fy;
+  c.u0 = system.model_camera.u0, c.v0 = system.model_camera.v0;
+  c.width = system.model_camera.width, c.height = system.model_camera.height;
+  c.true_sensor = system.true_sensor;
+  c.model_sensor = system.model_sensor;
+  c.hand_eye = system.hand_eye;
+  c.plane_dof = system.plane_dof_only;
+  c.interaction = interaction;
+  c.taught = taught;
+  c.features = &system.features;
+  c.area_angles = std::holds_alternative<AreaAnglesFeatures>(system.features);
+  const PlaneDepth<double> xd = plane_in_camera(system, system.desired_pose);
+  c.x_desired = Eigen::Vector3d(xd.alpha, xd.beta, xd.gamma);
+  c.n_e = int(system.s_star.size());
+  c.s_star_model = system.s_star;
+  c.L_star_model = system.L_star;
+  if (c.area_angles) {
+    const ImagePoints<double>& d = system.desired_points;
+    const double cr = cross2<double>(d[0] - d[2], d[1] - d[3]);
+    if (cr == 0.0) throw ServoError("task.features: area_angles: zero area at the desired pose");
+    c.area_sign = cr > 0 ? 1.0 : -1.0;
+    c.model_area_star = std::get<AreaAnglesFeatures>(system.features).reference_area;
+  }
+  return c;
+}
+
 // Validity margins (> 0 iff valid) with the factor that normalises them for the double margin.
 template <class T>
 struct Margins {

@@ -80,17 +80,23 @@ Eigen::MatrixXd from_parameters(const std::vector<double>& q, int n) {
   return P / std::pow(P.determinant(), 1.0 / n);  // det P = 1
 }
 
+// The parameters of from_parameters for a P with det P = 1: the Cholesky factor's lower
+// triangle, row by row, with the logarithm of its diagonal.
+std::vector<double> to_parameters(const Eigen::MatrixXd& P) {
+  const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(P).matrixL();
+  std::vector<double> q;
+  for (int i = 0; i < int(P.rows()); ++i)
+    for (int j = 0; j <= i; ++j) q.push_back(i == j ? std::log(L(i, i)) : L(i, j));
+  return q;
+}
+
 }  // namespace
 
 Eigen::MatrixXd robust_lyapunov(const Eigen::MatrixXd& P0, const std::vector<Eigen::MatrixXd>& As,
                                 long evaluations, unsigned seed) {
   const int n = int(P0.rows());
   const double det0 = P0.determinant();
-  const Eigen::MatrixXd P0n = P0 / std::pow(det0, 1.0 / n);
-  const Eigen::MatrixXd L0 = Eigen::LLT<Eigen::MatrixXd>(P0n).matrixL();
-  std::vector<double> q;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) q.push_back(i == j ? std::log(L0(i, i)) : L0(i, j));
+  std::vector<double> q = to_parameters(P0 / std::pow(det0, 1.0 / n));
   const int dim = int(q.size());
   solvers::NloptProblem np;
   for (int i = 0; i < dim; ++i) np.lower.push_back(q[i] - 8.0), np.upper.push_back(q[i] + 8.0);
@@ -128,19 +134,10 @@ ImproveResult improve_quadratic(const Eigen::MatrixXd& P0, const Eigen::VectorXd
     if (rate > options.rate_bound) penalty = 1e3 * (1.0 + rate - options.rate_bound);
     return -0.5 * n * std::log(c) + penalty;
   };
-  // Parameters from the Cholesky factor of P0n.
-  const Eigen::MatrixXd L0 = Eigen::LLT<Eigen::MatrixXd>(P0n).matrixL();
-  std::vector<double> q;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) q.push_back(i == j ? std::log(L0(i, i)) : L0(i, j));
+  std::vector<double> q = to_parameters(P0n);
   const int dim = int(q.size());
   solvers::NloptProblem np;
-  np.lower.assign(dim, -8.0);
-  np.upper.assign(dim, 8.0);
-  for (int i = 0; i < dim; ++i) {
-    np.lower[i] = q[i] - 6.0;
-    np.upper[i] = q[i] + 6.0;
-  }
+  for (int i = 0; i < dim; ++i) np.lower.push_back(q[i] - 6.0), np.upper.push_back(q[i] + 6.0);
   np.function = [&](const std::vector<double>& x, bool, solvers::NloptEvaluation& out) {
     out.f = objective(from_parameters(x, n));
   };

@@ -410,12 +410,10 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
     bad("scenario_toml: task.desired: only certificates with s* taught can be checked");
   Model& M = ch.M;
   M.sys = build_servo_system(scenario);
-  for (int i = 0; i < 5; ++i) {
-    const double v[5] = {scenario.errors.fx_scale, scenario.errors.fy_scale,
-                         scenario.errors.u0_offset, scenario.errors.v0_offset,
-                         scenario.controller.gain};
-    M.nominal[i] = v[i];
-  }
+  const double nominal[5] = {scenario.errors.fx_scale, scenario.errors.fy_scale,
+                             scenario.errors.u0_offset, scenario.errors.v0_offset,
+                             scenario.controller.gain};
+  for (int i = 0; i < 5; ++i) M.nominal[i] = nominal[i];
   if (scenario.controller.gain_at_zero > 0 &&
       scenario.controller.gain_at_zero != scenario.controller.gain)
     bad("scenario_toml: controller.gain_at_zero: an adaptive gain cannot be checked");
@@ -428,27 +426,10 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
     phi(k) = number(field(params[k], "upper", "parameters[]."), "parameters[].upper");
   }
   M.m = int(params.size());
-  const ServoSystem& sys = M.sys;
-  Constants& c = M.c;
-  c.fx = sys.model_camera.fx, c.fy = sys.model_camera.fy;
-  c.u0 = sys.model_camera.u0, c.v0 = sys.model_camera.v0;
-  c.width = sys.model_camera.width, c.height = sys.model_camera.height;
-  c.true_sensor = sys.true_sensor;
-  c.model_sensor = sys.model_sensor;
-  c.hand_eye = sys.hand_eye;
-  c.plane_dof = sys.plane_dof_only;
-  c.interaction = scenario.controller.interaction;
-  c.taught = true;
-  c.features = &M.sys.features;
-  c.area_angles = std::holds_alternative<AreaAnglesFeatures>(sys.features);
-  const PlaneDepth<double> xd = plane_in_camera(sys, sys.desired_pose);
-  c.x_desired = Eigen::Vector3d(xd.alpha, xd.beta, xd.gamma);
-  c.n_e = int(sys.s_star.size());
-  if (c.area_angles) {
-    const ImagePoints<double>& d = sys.desired_points;
-    const double cr = cross2<double>(d[0] - d[2], d[1] - d[3]);
-    if (cr == 0.0) bad("scenario_toml: area_angles: zero area at the desired pose");
-    c.area_sign = cr > 0 ? 1.0 : -1.0;
+  try {
+    M.c = loop_constants(M.sys, scenario.controller.interaction, true);
+  } catch (const ServoError& e) {
+    bad(std::string("scenario_toml: ") + e.what());
   }
 
   // The trees.
@@ -481,7 +462,7 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
   for (int i = 0; i < 3; ++i) {
     if (!(ch.root.lo(i) <= ch.local_root.lo(i) && ch.local_root.hi(i) <= ch.root.hi(i)))
       fail("local.root: H is not inside the shell root");
-    if (!(ch.local_root.lo(i) <= c.x_desired(i) && c.x_desired(i) <= ch.local_root.hi(i)))
+    if (!(ch.local_root.lo(i) <= M.c.x_desired(i) && M.c.x_desired(i) <= ch.local_root.hi(i)))
       fail("local.root: the equilibrium x_d is not in H");
   }
   if (!(quadratic_V(M, ch.local_root).upper() < ch.c)) fail("local.root: V < c on H not proved");

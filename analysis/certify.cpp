@@ -267,6 +267,48 @@ bool certainly_positive_definite(const IntervalMatrix& M, double safety) {
     gershgorin = r.lower() > 0.0;
   }
   if (gershgorin) return true;
+  // Rohn's bound after a diagonal congruence: with D = diag(Mc_ii^-1/2) (exact doubles; D M D is
+  // PD iff M is), every symmetric A in D M D is Mc' + E with |E| <= R' entrywise, so
+  // lambda_min(A) >= lambda_min(Mc') - rho(R'), and rho(R') <= max_i (R' v)_i / v_i for any
+  // v > 0 (Collatz-Wielandt; v from a few power iterations). Mc' - (that bound + margin) I is then
+  // checked by the interval Cholesky.
+  {
+    Eigen::VectorXd d(n);
+    bool diagonal_positive = true;
+    for (int i = 0; i < n; ++i) {
+      const double mii = M(i, i).mid();
+      diagonal_positive = diagonal_positive && mii > 0.0;
+      d(i) = diagonal_positive ? 1.0 / std::sqrt(mii) : 1.0;
+    }
+    if (diagonal_positive) {
+      IntervalMatrix C(n, n);
+      Eigen::MatrixXd R(n, n);
+      double scaled = 0.0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const Interval a = M(i, j) * Interval(d(i)) * Interval(d(j));
+          const double c = a.mid();
+          C(i, j) = Interval(c);
+          R(i, j) = std::max((Interval(a.upper()) - Interval(c)).upper(),
+                             (Interval(c) - Interval(a.lower())).upper());
+          scaled = std::max(scaled, a.mag());
+        }
+      Eigen::VectorXd v = Eigen::VectorXd::Ones(n);
+      for (int it = 0; it < 8; ++it) {
+        v = R * v + 1e-12 * Eigen::VectorXd::Ones(n);
+        v /= v.maxCoeff();
+      }
+      Interval rho(0.0);
+      for (int i = 0; i < n; ++i) {
+        Interval row(0.0);
+        for (int j = 0; j < n; ++j) row += Interval(R(i, j)) * Interval(v(j));
+        rho = Interval(std::max(rho.upper(), (row / Interval(v(i))).upper()));
+      }
+      const Interval shift = rho + Interval(safety * scaled);
+      for (int i = 0; i < n; ++i) C(i, i) = C(i, i) - Interval(shift.upper());
+      if (interval_cholesky_positive(C)) return true;
+    }
+  }
   // Midpoint-radius: every symmetric A in M is A = Mc + E with |E| <= R entrywise, so
   // lambda_min(A) >= lambda_min(Mc) - |E|_2 >= lambda_min(Mc) - |R|_F; it is > 0 when the point
   // matrix Mc - (|R|_F + margin) I passes the interval Cholesky (only rounding widens it).
@@ -629,12 +671,34 @@ struct Tree {
   }
 };
 
+// Replays the splits of `cells` (a tree over the parameters) under node `at` of `tree`, whose
+// parameters start at dimension n; returns the new leaves in preorder.
+std::vector<int> graft(Tree& tree, int at, const Tree& cells, int n) {
+  std::vector<int> leaves;
+  std::vector<std::pair<int, int>> stack{{at, 0}};
+  while (!stack.empty()) {
+    const auto [t, k] = stack.back();
+    stack.pop_back();
+    const Tree::Node& cell = cells.nodes[k];
+    if (cell.lower < 0) {
+      leaves.push_back(t);
+      continue;
+    }
+    const auto [a, b] = tree.split(t, tree.box(t), n + cell.split_dim, cell.split_value);
+    stack.push_back({b, cell.upper});
+    stack.push_back({a, cell.lower});
+  }
+  return leaves;
+}
+
 // Chooses the dimension to split: the largest hint among splittable dimensions, else the widest
 // relative to the root. -1 when none can be split.
-int choose_split(const Box& b, const Box& root, const Eigen::VectorXd& hint, double min_rel) {
+int choose_split(const Box& b, const Box& root, const Eigen::VectorXd& hint, double min_rel,
+                 int dims = -1) {
   int best = -1;
   double best_score = 0.0;
   auto splittable = [&](int k) {
+    if (dims >= 0 && k >= dims) return false;
     const double w = b.hi(k) - b.lo(k), W = root.hi(k) - root.lo(k);
     return W > 0.0 && w > min_rel * W && std::isfinite(split_point(b.lo(k), b.hi(k)));
   };
@@ -655,14 +719,19 @@ int choose_split(const Box& b, const Box& root, const Eigen::VectorXd& hint, dou
 // Proves (b) on region = H x P by bisection. Returns false when the budget ends first.
 // The local check on `region` (depth first), `batch` boxes at a time from the top of the stack,
 // evaluated in parallel on the workers (the problem and its clones) and decided in order.
-bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& region, int batch,
-                 long max_boxes, const std::function<bool()>& out_of_time, Tree& tree,
-                 long& evaluated) {
+// With level_set (lyapunov_is_local_quadratic), boxes with V > eps (by a fraction `safety` of
+// the enclosure's width) are outside leaves.
+bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& region,
+                 const Tree& cells, int batch, long max_boxes, bool level_set, double eps,
+                 double safety, int split_dims, const std::function<bool()>& out_of_time,
+                 Tree& tree, long& evaluated) {
   tree = Tree{};
   tree.D = region.dim();
   tree.add(region, 0);
-  std::vector<int> stack{0}, ids;
+  std::vector<int> stack = graft(tree, 0, cells, region.dim() - cells.D), ids;
+  std::reverse(stack.begin(), stack.end());  // the first cell on top
   std::vector<CertificationProblem::Local> local;
+  std::vector<char> outside;
   while (!stack.empty()) {
     if (out_of_time()) return false;
     ids.clear();
@@ -671,20 +740,35 @@ bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& r
       stack.pop_back();
     }
     local.assign(ids.size(), {});
+    outside.assign(ids.size(), 0);
+    auto evaluate = [&](CertificationProblem& pb, int k) {
+      const Box b = tree.box(ids[k]);
+      if (level_set) {
+        const Interval V = pb.lyapunov(b);
+        if (V.lower() - safety * (V.upper() - V.lower()) > eps) {
+          outside[k] = 1;
+          return;
+        }
+      }
+      local[k] = pb.local(b);
+    };
 #ifdef _OPENMP
     if (workers.size() > 1) {
 #pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
-      for (int k = 0; k < int(ids.size()); ++k)
-        local[k] = workers[omp_get_thread_num()]->local(tree.box(ids[k]));
+      for (int k = 0; k < int(ids.size()); ++k) evaluate(*workers[omp_get_thread_num()], k);
     } else
 #endif
     {
-      for (int k = 0; k < int(ids.size()); ++k) local[k] = workers[0]->local(tree.box(ids[k]));
+      for (int k = 0; k < int(ids.size()); ++k) evaluate(*workers[0], k);
     }
     std::vector<int> pushed;
     for (int k = 0; k < int(ids.size()); ++k) {
       const int i = ids[k];
       const Box b = tree.box(i);
+      if (outside[k]) {
+        tree.nodes[i].verdict = BoxVerdict::kOutside;
+        continue;
+      }
       const CertificationProblem::Local& l = local[k];
       ++evaluated;
       if (l.defined && l.valid && l.negative_definite) {
@@ -692,7 +776,9 @@ bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& r
         continue;
       }
       if (long(tree.nodes.size()) + 2 > max_boxes) return false;
-      const int d = choose_split(b, region, l.hint, 1e-4);
+      // The states first; the parameters when the states cannot be split further.
+      int d = choose_split(b, region, l.hint, split_dims >= 0 ? 1.0 / 512 : 1e-4, split_dims);
+      if (d < 0 && split_dims >= 0) d = choose_split(b, region, l.hint, 1e-4);
       if (d < 0) return false;
       const auto [a, c] = tree.split(i, b, d, split_point(b.lo(d), b.hi(d)));
       pushed.push_back(c);
@@ -705,6 +791,119 @@ bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& r
     }
   }
   return true;
+}
+
+// The parameter partition (CertifyOptions::parameter_probes): probe boxes, small boxes of
+// states in B where the shell is proved with the parameters at the centre of P; cells of P,
+// bisected breadth-first while the shell over (probe, cell) loses more than a fraction of the
+// decrease margin dV/dt(probe centre, cell centre). Returns the cells as a tree over P.
+Tree partition_parameters(const std::vector<CertificationProblem*>& workers, const Box& B,
+                          const Box& P, double c, const CertifyOptions& opt,
+                          const std::function<bool()>& out_of_time) {
+  const int n = B.dim(), m = P.dim();
+  const double s = opt.safety;
+  Tree cells;
+  cells.D = m;
+  cells.add(P, 0);
+  if (m == 0 || opt.parameter_probes <= 0) return cells;
+  CertificationProblem& problem = *workers[0];
+  auto proved_within = [&](const CertificationProblem::Shell& sh, double target) {
+    const double w = sh.Vdot.upper() - sh.Vdot.lower();
+    return sh.defined && sh.valid && sh.Vdot.upper() + s * w <= target;
+  };
+  auto probe_box = [&](const Eigen::VectorXd& x, const Box& cell) {
+    Eigen::VectorXd lo(n + m), hi(n + m);
+    for (int i = 0; i < n; ++i) {
+      const double h = (B.hi(i) - B.lo(i)) / 256.0;
+      lo(i) = x(i) - h, hi(i) = x(i) + h;
+    }
+    lo.tail(m) = cell.lo, hi.tail(m) = cell.hi;
+    return Box(lo, hi);
+  };
+  auto at = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& p) {
+    Eigen::VectorXd z(n + m);
+    z << x, p;
+    return z;
+  };
+  // Probes: states with V in [c/20, c], valid and decreasing at the centre of P, whose box
+  // keeps 3/4 of the margin with the parameters at that centre (so the states do not decide).
+  std::vector<Eigen::VectorXd> probes;
+  {
+    std::mt19937_64 rng(opt.seed + 101);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Box centre(P.mid(), P.mid());
+    for (int tries = 0; tries < 50 * opt.parameter_probes &&
+                        int(probes.size()) < opt.parameter_probes && !out_of_time();
+         ++tries) {
+      Eigen::VectorXd x(n);
+      for (int i = 0; i < n; ++i) x(i) = B.lo(i) + u(rng) * (B.hi(i) - B.lo(i));
+      const CertificationProblem::Point pt = problem.point(at(x, P.mid()));
+      if (!pt.defined || pt.margin <= 0.0 || !(pt.Vdot < 0.0) || pt.V < c / 20 || pt.V > c)
+        continue;
+      if (proved_within(problem.shell(probe_box(x, centre)), 0.75 * pt.Vdot)) probes.push_back(x);
+    }
+  }
+  if (probes.empty()) return cells;
+  // And the local check's test on a small box around x* (the centre of the inner boxes).
+  const Box local_probe = problem.inner_box(1e-4 * c);
+  // Breadth-first: a batch of cells, every (cell, probe) in parallel, decided in order.
+  std::vector<int> pending{0};
+  const int np = int(probes.size());
+  while (!pending.empty() && !out_of_time()) {
+    const std::vector<int> now = std::move(pending);
+    pending.clear();
+    struct Result {
+      bool fine = true;
+      Eigen::VectorXd hint;
+    };
+    // Probe-major order: the first probe of every cell comes first, so that each cell's
+    // parameter-only work (a problem may cache it) is done once, not by two threads at a time.
+    const int nc = int(now.size());
+    std::vector<Result> results(nc * (np + 1));
+    auto evaluate = [&](CertificationProblem& pb, int k) {
+      const Box cell = cells.box(now[k % nc]);
+      const Eigen::VectorXd& x = probes[std::min(k / nc, np - 1)];
+      if (k / nc == np) {  // the local probe
+        const Box z = Box::concat(local_probe, cell);
+        const CertificationProblem::Local l = pb.local(z);
+        results[k].fine = l.defined && l.valid && l.negative_definite;
+        // (no hint: where the local test fails, the parameters are split by width)
+        return;
+      }
+      const CertificationProblem::Point pt = pb.point(at(x, cell.mid()));
+      if (!pt.defined || !(pt.Vdot < 0.0)) return;  // left to the branch and bound
+      const CertificationProblem::Shell sh = pb.shell(probe_box(x, cell));
+      results[k].fine = proved_within(sh, (1.0 - opt.probe_loss) * pt.Vdot);
+      if (!results[k].fine && sh.hint.size() == n + m) results[k].hint = sh.hint.tail(m);
+    };
+    const int total = int(results.size());
+#ifdef _OPENMP
+    if (workers.size() > 1) {
+#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
+      for (int k = 0; k < total; ++k) evaluate(*workers[omp_get_thread_num()], k);
+    } else
+#endif
+    {
+      for (int k = 0; k < total; ++k) evaluate(problem, k);
+    }
+    for (int j = 0; j < int(now.size()); ++j) {
+      Eigen::VectorXd hint = Eigen::VectorXd::Zero(m);
+      bool fine = true;
+      for (int q = 0; q <= np; ++q) {
+        const Result& r = results[q * nc + j];
+        fine = fine && r.fine;
+        if (r.hint.size() == m) hint += r.hint;
+      }
+      if (fine || long(cells.nodes.size()) + 2 > opt.max_parameter_cells * 2) continue;
+      const Box cell = cells.box(now[j]);
+      const int d = choose_split(cell, P, hint, 1.0 / 1024.0);
+      if (d < 0) continue;
+      const auto [a, b] = cells.split(now[j], cell, d, split_point(cell.lo(d), cell.hi(d)));
+      pending.push_back(a);
+      pending.push_back(b);
+    }
+  }
+  return cells;
 }
 
 bool touches_boundary(const Box& b, const Box& root, int n) {
@@ -800,14 +999,29 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     local_timed_out = local_timed_out || seconds_since(t0) > opt.budget_seconds;
     return local_timed_out;
   };
+  // The parameter cells, at the top of both partitions.
+  const auto t_cells = Clock::now();
+  if (opt.progress && m > 0 && opt.parameter_probes > 0)
+    opt.progress("partition of the parameters");
+  const Tree cells = partition_parameters(workers, B, P, c, opt,
+                                          [&] { return seconds_since(t0) > opt.budget_seconds; });
+  res.stats.parameter_cells = long(cells.nodes.size() + 1) / 2;
+  res.stats.seconds_parameter_partition = seconds_since(t_cells);
+  if (opt.progress && m > 0 && opt.parameter_probes > 0)
+    opt.progress(std::to_string(res.stats.parameter_cells) + " parameter cells (" +
+                 std::to_string(res.stats.seconds_parameter_partition) + " s)");
+  // Once the parameters are partitioned, only the states are split.
+  const int split_dims = opt.split_parameters_in_cells || res.stats.parameter_cells == 1 ? -1 : n;
   const std::string local_budget_ended = "the time budget ended in the local stability check";
+  const bool level_set = problem.lyapunov_is_local_quadratic();
   auto local_ok = [&](double e, long budget) -> bool {
     const Box h = problem.inner_box(e);
     if (!B.contains(h)) return false;
     const Box region = Box::concat(h, P);
-    if (!(problem.lyapunov(region).upper() < c)) return false;
+    if (!level_set && !(problem.lyapunov(region).upper() < c)) return false;
     Tree t;
-    if (!prove_local(workers, region, opt.batch, budget, out_of_time, t, res.stats.local_boxes))
+    if (!prove_local(workers, region, cells, opt.batch, budget, level_set, e, s, split_dims,
+                     out_of_time, t, res.stats.local_boxes))
       return false;
     const CertificationProblem::Equilibrium eq = problem.equilibrium(region);
     if (!eq.proved) return false;
@@ -816,18 +1030,33 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     res.equilibrium = eq;
     return true;
   };
+  // With the level set rule the local check proves {V <= eps} by itself, with far fewer boxes
+  // than the shell needs: a found eps is grown (times 4, up to c) while each try is proved
+  // within 32 times the boxes of the one before (a try costs about 8 times the one before when
+  // it holds, the state boxes scaling with the radius cubed; a try that fails tends to split
+  // without end) and within the time budget.
+  const long search_budget = std::clamp<long>(opt.max_local_boxes / 4, 50, 5000);
   if (opt.eps) {
     eps = *opt.eps;
-    if (!(eps > 0.0 && eps < c) || !local_ok(eps, opt.max_local_boxes))
+    if (!(eps > 0.0 && (eps < c || level_set)) || !local_ok(eps, opt.max_local_boxes))
       return finish(opt.level ? "refused" : "failed",
                     local_timed_out ? local_budget_ended
                                     : "the local stability check fails on the region of V <= eps");
   } else {
     // Largest eps (log-bisection) for which (b) and (c) are proved with a small budget.
-    double good = 0.0, bad = 0.02 * c;  // a small inner region leaves room for the ladder
-    const long budget = std::max<long>(50, opt.max_local_boxes / 4);
+    // A small inner region leaves room for the ladder; with the level set rule eps starts
+    // smaller still and grows (each doubling costs about as much as all the tries before it).
+    double good = 0.0, bad = (level_set ? 1e-4 : 0.02) * c;
+    const long budget = level_set ? opt.max_local_boxes : search_budget;
     if (local_ok(bad, budget)) {
       good = bad;
+      long last = long(local_tree.nodes.size());
+      for (double e = std::min(4.0 * good, c); level_set && good < c; e = std::min(4.0 * e, c)) {
+        const long allowed = std::min(opt.max_local_boxes, std::max<long>(2000, 32 * last));
+        if (!local_ok(e, allowed)) break;  // local_tree and H keep the last success
+        good = e;
+        last = long(local_tree.nodes.size());
+      }
     } else {
       double lo_try = bad * 1e-10;
       if (local_timed_out || !local_ok(lo_try, budget))
@@ -853,7 +1082,11 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   res.eps = eps;
   res.local = local_tree.partition(Box::concat(H, P));
   res.stats.seconds_local = seconds_since(t_local);
-  const double V_H = problem.lyapunov(Box::concat(H, P)).upper();
+  // Below this the level would leave the local region's claim: V < c on H (or, with the level
+  // set rule, eps itself: {V <= eps} is then what the local check proves, and the level must
+  // exceed it for the shell to make a claim beyond it; a level at or below eps is proved by the
+  // local check alone).
+  const double V_H = level_set ? 0.0 : problem.lyapunov(Box::concat(H, P)).upper();
 
   // 3. Branch and bound on B x P, best-first in the lower bound of V, at level c_run: fixed
   // (any failure refuses it) or lowered by cuts.
@@ -865,12 +1098,19 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     res.stats.threads = int(workers.size());
     res.stats.batch = std::max(1, opt.batch);
     const auto t_bb = Clock::now();
+    // With the level set rule and c <= eps, the local check proves all of {V <= c}: a box of H
+    // is an inner leaf whatever its V.
+    const bool local_covers = level_set && c_run <= eps;  // (only V decides: no time limit)
     Tree tree;
     tree.D = n + m;
     tree.add(root, 0);
     using Item = std::pair<double, int>;  // (lower bound of V, node)
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    queue.push({0.0, 0});
+    // The parameter cells (not when only a V free of the parameters decides).
+    if (local_covers && !problem.lyapunov_depends_on_parameters())
+      queue.push({0.0, 0});
+    else
+      for (const int leaf : graft(tree, 0, cells, n)) queue.push({0.0, leaf});
     bool timed_out = false;
     std::string refusal;
     auto cut = [&](double new_c, const std::string& why) {
@@ -897,7 +1137,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       ev.boundary = touches_boundary(b, root, n);
       ev.in_H = H.contains(b.head(n));
       if (vlo > c_now || ev.boundary) return;
-      if (ev.in_H && ev.V.upper() + s * (ev.V.upper() - ev.V.lower()) < eps) return;
+      if (ev.in_H && (local_covers || ev.V.upper() + s * (ev.V.upper() - ev.V.lower()) < eps))
+        return;
       ev.sh = pb.shell(b);
       ev.has_shell = true;
     };
@@ -908,7 +1149,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     std::vector<int> ids;
     std::vector<Evaluated> evaluated;
     while (!queue.empty() && refusal.empty()) {
-      if (seconds_since(t0) > opt.budget_seconds ||
+      if ((seconds_since(t0) > opt.budget_seconds && !local_covers) ||
           long(tree.nodes.size()) + 2 * batch > opt.max_boxes) {
         timed_out = true;
         break;
@@ -954,7 +1195,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
         }
         const bool boundary = ev.boundary;
         const bool in_H = ev.in_H;
-        if (!boundary && in_H && V.upper() + s * (V.upper() - V.lower()) < eps) {
+        if (!boundary && in_H && (local_covers || V.upper() + s * (V.upper() - V.lower()) < eps)) {
           tree.nodes[i].verdict = BoxVerdict::kInner;
           continue;
         }
@@ -999,7 +1240,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
           for (int k = 0; k < upto; ++k)
             hint(k) = (b.hi(k) - b.lo(k)) / std::max(1e-300, root.hi(k) - root.lo(k));
         }
-        const int d = choose_split(b, root, hint, opt.min_relative_width);
+        int d = choose_split(b, root, hint, opt.min_relative_width, split_dims);
+        if (d < 0 && split_dims >= 0) d = choose_split(b, root, hint, opt.min_relative_width);
         if (d < 0) {
           // Smallest size and not proved: the level goes below this box.
           cut(vlo * (1.0 - 1e-9), "a box at the smallest size could not be proved, at V >= " +
@@ -1037,7 +1279,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     // The level must stay above the local region and eps: leaves certified earlier stay valid for
     // a lower c, but the inner region must lie below it.
     res.level = c;
-    if (!(c > eps) || !(V_H < c)) {
+    if (!level_set && (!(c > eps) || !(V_H < c))) {
       res.shell = tree.partition(root);
       return finish(fixed ? "refused" : "failed",
                     "the level fell to the local region (c = " + std::to_string(c) +
@@ -1075,6 +1317,10 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   CertifyResult best;
   bool have = false;
   std::string stop;
+  if (level_set) {  // {V <= eps}, proved by the local check alone
+    best = branch_and_bound(eps, true);
+    have = best.verdict == "certified";
+  }
   for (double f : {0.1, 0.2, 0.3, 0.45, 0.6, 0.75, 0.9}) {
     const double ck = f * c;
     if (!(ck > eps) || !(V_H < ck)) continue;

@@ -11,26 +11,33 @@
 //                   lie in H);
 //       every leaf touching the boundary of B (in x) is outside;
 //   (b) on H x P the loop is valid and sym(P_loc J) is negative definite, J = df/dx (interval
-//       Jacobian, Gershgorin or interval Cholesky on a partition of H x P);
+//       Jacobian, Gershgorin, Rohn's bound or interval Cholesky on a partition of H x P); when
+//       V is that quadratic about an x* common to every p (lyapunov_is_local_quadratic), only on
+//       the leaves that meet {V <= eps} (the others are outside leaves), and eps may reach c;
 //   (c) for each p an equilibrium x*(p) lies in H (exactly, by construction, or by Krawczyk).
 // Then every trajectory from S_c(p) = {x in B : V(x; p) <= c} stays in S_c(p) and converges to
 // x*(p) (exponentially, eventually): S_c is forward invariant (V decreases on V = c, exceeds c on
 // the boundary of B), V decreases at a rate bounded away from 0 until V < eps, from where the
 // trajectory stays in {V <= eps} within H, where W = (x - x*)' P_loc (x - x*) decreases
 // (dW/dt = 2 (x - x*)' P_loc J_avg (x - x*) < 0, J_avg the mean of J on the segment from x*, which
-// lies in the box H).
+// lies in the box H). With the level set rule W = V, {V <= eps} is convex, holds x* and lies in
+// H, so the segment lies in it: V decreases on all of {V <= eps}, and when eps >= c the local
+// check alone proves {V <= c} (the shell's leaves in H are then inner whatever their V).
 //
-// The search. Falsification first: multi-start local searches (NLopt COBYLA, seeded) for the
-// smallest V among points with dV/dt >= 0 (V >= a floor) and among invalid points; the smaller
-// bounds c from above. Then eps (largest with (b) provable, by bisection), then the branch and
-// bound, best-first in the lower bound of V, with a level that only decreases: starting below
-// the falsification bound, it is cut below any counterexample met at a box centre (refined by a
-// local search) and below the V bound of any box that cannot be split further; when the time
-// budget ends, the pending boxes become outside leaves under c = their smallest V bound. The
-// result is a certificate for the level reached. By default (ladder) fixed levels, fractions of
-// the starting level, are tried first in ascending order (each one a full branch and bound in
-// which any cut refuses the level), then the starting level with cuts; the largest certified
-// level is the result. With a fixed level, any cut refuses the level instead.
+// The search. Falsification first; then the parameter partition (CertifyOptions::
+// parameter_probes): cells of P at the top of both trees, below which only the states are split
+// (unless a state box cannot be split further). Then: multi-start local searches (NLopt COBYLA,
+// seeded) for the smallest V among points with dV/dt >= 0 (V >= a floor) and among invalid points;
+// the smaller bounds c from above. Then eps (largest with (b) provable, by bisection; with the
+// level set rule grown by factors of 4 from 1e-4 c while proved), then the branch and bound,
+// best-first in the lower bound of V, with a level that only decreases: starting below the
+// falsification bound, it is cut below any counterexample met at a box centre (refined by a local
+// search) and below the V bound of any box that cannot be split further; when the time budget ends,
+// the pending boxes become outside leaves under c = their smallest V bound. The result is a
+// certificate for the level reached. By default (ladder) fixed levels, fractions of the starting
+// level, are tried first in ascending order (each one a full branch and bound in which any cut
+// refuses the level), then the starting level with cuts; the largest certified level is the result.
+// With a fixed level, any cut refuses the level instead.
 //
 // Safety: the certifier asks its enclosures to clear each test by a fraction `safety` of their
 // width, so that an independent re-evaluation (certify_check.hpp) with other rounding and
@@ -117,6 +124,11 @@ class CertificationProblem {
     Eigen::VectorXd hint;  // per dimension: contribution to what failed (for splitting)
   };
   virtual Shell shell(const Box& z) = 0;
+  // Whether V is the local check's quadratic W = (x - x*)' P_loc (x - x*) about an equilibrium
+  // x* that is the same for every p. Then (b) need only hold on {V <= eps}, which is convex and
+  // holds x*: boxes of H x P with V > eps are outside leaves of the local partition, and eps may
+  // reach c (the local check alone then proves {V <= eps}).
+  virtual bool lyapunov_is_local_quadratic() const { return false; }
   struct Local {
     bool defined = false;
     bool valid = false;
@@ -151,7 +163,7 @@ struct CertifyOptions {
   double level_margin = 1e-2;        // start this far (relatively) below the falsification bound
   double min_relative_width = 1e-6;  // boxes are not split below this fraction of the root
   long max_boxes = 20'000'000;
-  long max_local_boxes = 20'000;
+  long max_local_boxes = 20'000'000;
   double safety = 0.02;
   int falsification_samples = 3000;
   int falsification_starts = 24;
@@ -167,6 +179,21 @@ struct CertifyOptions {
   // them in order. The result depends on batch, never on threads.
   int threads = 1;
   int batch = 32;
+  // The parameter partition, before the local check: `parameter_probes` small boxes of states
+  // in the level box (V in [c/20, c], the decrease proved there with the parameters at the
+  // centre of P) and cells of P, bisected (breadth-first, where the probes' hints point) while
+  // the shell's enclosure over some (probe, cell) loses more than `probe_loss` of the decrease
+  // dV/dt at the probe's centre, up to `max_parameter_cells`. Both partitions (local and shell)
+  // start from these cells: the parameters need a width that does not depend on how close the
+  // states are to x*, and split at the top they are split once, not in every state subtree.
+  // 0 probes: one cell.
+  int parameter_probes = 16;
+  double probe_loss = 0.7;
+  long max_parameter_cells = 4096;
+  // Whether the local check and the branch and bound may split the parameters below the cells
+  // (when there is more than one cell). Split there, each state subtree splits them again, and
+  // a problem's parameter-only work is redone for every new parameter box.
+  bool split_parameters_in_cells = false;
   // Progress lines (the phase, the level, boxes, elapsed seconds), about every 5 s of the
   // branch and bound and at each phase; none when empty.
   std::function<void(const std::string&)> progress;
@@ -185,6 +212,8 @@ struct CertifyStats {
   long level_cuts = 0;
   double seconds_falsification = 0.0, seconds_local = 0.0, seconds_branch_and_bound = 0.0;
   double seconds_total = 0.0;
+  long parameter_cells = 1;  // leaves of the parameter partition
+  double seconds_parameter_partition = 0.0;
   bool timed_out = false;
   int max_depth = 0;
   int threads = 1, batch = 1;  // of the branch and bound

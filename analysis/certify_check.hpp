@@ -11,11 +11,12 @@
 // candidate (P, x*), levels c > eps, and the two partition trees:
 //   - each tree, read in preorder, tiles its root; the listed boxes equal the tree's leaves;
 //   - the shell root's parameter part is the parameter box; the local root's too, and its state
-//     part H lies inside the shell root's state part; V < c on H x P;
-//   - every shell leaf: outside (V > c), inner (V < eps and its states in H), decrease
-//     (dV/dt < 0, every validity margin > 0, and V > eps or its states in H); a leaf touching
-//     the state boundary of the root is outside;
-//   - every local leaf: the loop valid and -(P J + J' P)/2 positive definite (J = df/dx);
+//     part H lies inside the shell root's state part; V's centre is x_d;
+//   - every shell leaf: outside (V > c), inner (its states in H, and V < eps unless eps >= c),
+//     decrease (dV/dt < 0, every validity margin > 0, and V > eps or its states in H); a leaf
+//     touching the state boundary of the root is outside;
+//   - every local leaf: local (the loop valid and -(P J + J' P)/2 positive definite, J = df/dx)
+//     or outside (V > eps): the local claim is about {V <= eps}, convex and holding x_d;
 //   - the equilibrium: with s* taught, x_d (the desired plane) lies in H (e(x_d; p) = 0 for all p
 //     by construction); certificates with s* from the model are refused (not supported).
 // A leaf that fails is bisected (widest relative dimension) up to max_depth levels; it passes
@@ -28,7 +29,10 @@
 namespace slvs {
 
 struct CheckOptions {
-  int max_depth = 6;                   // bisection levels for a leaf that fails as a whole
+  int max_depth = 6;  // bisection levels for a leaf that fails as a whole
+  // For local leaves, which the certifier makes large (its Taylor-model Jacobian is tighter
+  // than this checker's mean-value one, which needs the pieces).
+  int max_local_depth = 12;
   int threads = 0;                     // 0: OpenMP default
   bool progress = false;               // lines on stderr
   int max_failures = 10;               // failures listed

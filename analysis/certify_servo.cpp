@@ -59,7 +59,9 @@ Box ServoCertificationProblem::search_box() const {
 }
 
 Box ServoCertificationProblem::level_box(double c) const {
-  if (cand_.kind == CandidateKind::kQuadratic) return ellipsoid_box(cand_.P, cand_.center, c, 1.05);
+  // Half as wide again as the ellipsoid: boxes touching the root's boundary must be outside,
+  // and near the ellipsoid's poles a tight root makes that take many splits.
+  if (cand_.kind == CandidateKind::kQuadratic) return ellipsoid_box(cand_.P, cand_.center, c, 1.5);
   // |e|^2 <= c: the linearisation's ellipsoid, widened, and the hull of sampled points.
   Box b = ellipsoid_box(P_error_, cand_.center, c, 1.5);
   const Box S = search_box();
@@ -96,6 +98,9 @@ ServoBoxOptions ServoCertificationProblem::box_options(bool jacobian) const {
   opt.candidate = error ? BoxCandidate::kError : BoxCandidate::kQuadratic;
   opt.P = cand_.P;
   opt.center = cand_.center;
+  // The local check needs df/dx and the margins only: the slope form of e (which tightens e's
+  // value) does not pay for itself there.
+  if (jacobian) opt.slope_at_desired = false;
   return opt;
 }
 
@@ -571,6 +576,8 @@ std::string certificate_json(const ServoCertificate& cert) {
                   {"inner", r.stats.inner},
                   {"decrease", r.stats.decrease},
                   {"local", r.stats.local},
+                  {"parameter_cells", r.stats.parameter_cells},
+                  {"seconds_parameter_partition", r.stats.seconds_parameter_partition},
                   {"level_cuts", r.stats.level_cuts},
                   {"max_depth", r.stats.max_depth},
                   {"timed_out", r.stats.timed_out},

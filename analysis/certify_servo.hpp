@@ -53,6 +53,10 @@ class ServoCertificationProblem : public CertificationProblem {
   Interval lyapunov(const Box& z) override;
   Shell shell(const Box& z) override;
   Local local(const Box& z) override;
+  // Quadratic V about the desired plane with s* taught (the equilibrium for every p).
+  bool lyapunov_is_local_quadratic() const override {
+    return cand_.kind == CandidateKind::kQuadratic && model_.taught();
+  }
   Point point(const Eigen::VectorXd& z) override;
   Equilibrium equilibrium(const Box& region) override;
   // Shares the model (ServoIntervalModel is safe to evaluate from several threads).

@@ -242,8 +242,9 @@ Eval evaluate(const Model& M, const CBox& z, bool want_vdot, bool want_jacobian)
   return out;
 }
 
-// Every symmetric matrix in S is positive definite: midpoint-radius (lambda_min(Sc) - |R|_F,
-// checked by a Cholesky factorisation in MPFI), else interval Cholesky of S itself.
+// Every symmetric matrix in S is positive definite: Rohn's bound (above), else midpoint-radius
+// (lambda_min(Sc) - |R|_F, checked by a Cholesky factorisation in MPFI), else interval Cholesky
+// of S itself.
 bool cholesky_ok(Eigen::Matrix<MI, 3, 3> S) {
   for (int j = 0; j < 3; ++j) {
     MI s = S(j, j);
@@ -259,7 +260,39 @@ bool cholesky_ok(Eigen::Matrix<MI, 3, 3> S) {
   return true;
 }
 
+// Rohn's bound after a congruence: T = D S D with D = diag(mid(S_ii)^-1/2) (exact doubles),
+// T = Tc + E with |E| <= R entrywise, so lambda_min >= lambda_min(Tc) - rho(R), and
+// rho(R) <= max_i (R v)_i / v_i for any v > 0 (Collatz-Wielandt).
+bool rohn_ok(const Eigen::Matrix<MI, 3, 3>& S) {
+  double d[3];
+  for (int i = 0; i < 3; ++i) {
+    const double m = S(i, i).mid();
+    if (!(m > 0.0)) return false;
+    d[i] = 1.0 / std::sqrt(m);
+  }
+  Eigen::Matrix<MI, 3, 3> C;
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const MI t = S(i, j) * MI(d[i]) * MI(d[j]);
+      const double c = t.mid();
+      C(i, j) = MI(c);
+      R(i, j) = hull(MI(t.upper()) - MI(c), MI(c) - MI(t.lower())).upper();
+    }
+  Eigen::Vector3d v = Eigen::Vector3d::Ones();
+  for (int it = 0; it < 10; ++it) v = (R * v + Eigen::Vector3d::Constant(1e-12)).normalized();
+  MI rho(0.0);
+  for (int i = 0; i < 3; ++i) {
+    MI row(0.0);
+    for (int j = 0; j < 3; ++j) row += MI(R(i, j)) * MI(v(j));
+    rho = MI(std::max(rho.upper(), (row / MI(v(i))).upper()));
+  }
+  for (int i = 0; i < 3; ++i) C(i, i) = C(i, i) - MI(rho.upper());
+  return cholesky_ok(C);
+}
+
 bool positive_definite(const Eigen::Matrix<MI, 3, 3>& S) {
+  if (rohn_ok(S)) return true;
   Eigen::Matrix<MI, 3, 3> C;
   MI r2(0.0);
   for (int i = 0; i < 3; ++i)
@@ -278,13 +311,27 @@ struct Checker {
   Model M;
   double c = 0, eps = 0;
   CBox root, local_root;
-  int max_depth = 6;
+  int max_depth = 6, max_local_depth = 12;
   std::atomic<long> evaluations{0};
 
   bool in_H(const CBox& b) const {
     for (int i = 0; i < 3; ++i)
       if (!(local_root.lo(i) <= b.lo(i) && b.hi(i) <= local_root.hi(i))) return false;
     return true;
+  }
+
+  // V > eps on b (a face of H), bisecting the widest state dimension up to 10 levels.
+  bool exceeds_eps(const CBox& b, int depth) const {
+    if (quadratic_V(M, b).lower() > eps) return true;
+    if (depth >= 10) return false;
+    int d = 0;
+    for (int k = 1; k < 3; ++k)
+      if (b.hi(k) - b.lo(k) > b.hi(d) - b.lo(d)) d = k;
+    const double mid = b.lo(d) + 0.5 * (b.hi(d) - b.lo(d));
+    CBox lo = b, hi = b;
+    lo.hi(d) = mid;
+    hi.lo(d) = mid;
+    return exceeds_eps(lo, depth + 1) && exceeds_eps(hi, depth + 1);
   }
 
   bool touches_boundary(const CBox& b) const {
@@ -302,8 +349,13 @@ struct Checker {
     }
     if (verdict == "inner") {
       if (!in_H(b)) return "an inner box outside H";
+      if (eps >= c) return "";  // {V <= c} lies in {V <= eps}, which the local leaves prove
       const MI V = quadratic_V(M, b);
       return V.upper() < eps ? "" : "V < eps not proved";
+    }
+    if (verdict == "outside the local level set") {  // a local leaf
+      const MI V = quadratic_V(M, b);
+      return V.lower() > eps ? "" : "V > eps not proved";
     }
     if (verdict == "decrease") {
       const Eval e = evaluate(M, b, true, false);
@@ -314,6 +366,8 @@ struct Checker {
       return "";
     }
     if (verdict == "local") {
+      // A piece outside {V <= eps} needs nothing: the local claim is about that set.
+      if (quadratic_V(M, b).lower() > eps) return "";
       const Eval e = evaluate(M, b, false, true);
       if (!e.defined) return "the loop is not defined over the box";
       if (!e.valid) return "a validity margin > 0 not proved";
@@ -335,7 +389,7 @@ struct Checker {
   // The claim on b, bisecting on failure.
   std::string check(const CBox& b, const std::string& verdict, const CBox& scale, int depth) {
     const std::string why = claim(b, verdict);
-    if (why.empty() || depth >= max_depth) return why;
+    if (why.empty() || depth >= (verdict == "local" ? max_local_depth : max_depth)) return why;
     int d = -1;
     double best = 0.0;
     // The states (where the certifier's boxes are narrow) first; the parameters for the local
@@ -391,6 +445,7 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
   }
   Checker ch;
   ch.max_depth = options.max_depth;
+  ch.max_local_depth = options.max_local_depth;
   const json& cand = field(j, "candidate", "");
   if (field(cand, "kind", "candidate.") != "quadratic")
     bad("candidate.kind: only the quadratic candidate can be checked");
@@ -401,7 +456,8 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
   if (!(ch.M.P - ch.M.P.transpose()).isZero(0.0)) bad("candidate.P: not symmetric");
   ch.c = number(field(j, "level", ""), "level");
   ch.eps = number(field(j, "eps", ""), "eps");
-  if (!(ch.c > ch.eps && ch.eps > 0.0)) bad("level, eps: expected level > eps > 0");
+  // eps >= c: the local leaves prove the whole level set (the level set rule).
+  if (!(ch.c > 0.0 && ch.eps > 0.0)) bad("level, eps: expected level > 0 and eps > 0");
 
   // The system.
   const std::string toml = field(j, "scenario_toml", "").get<std::string>();
@@ -465,12 +521,23 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
     if (!(ch.local_root.lo(i) <= M.c.x_desired(i) && M.c.x_desired(i) <= ch.local_root.hi(i)))
       fail("local.root: the equilibrium x_d is not in H");
   }
-  if (!(quadratic_V(M, ch.local_root).upper() < ch.c)) fail("local.root: V < c on H not proved");
+  // The local leaves prove sym(P J) < 0 on every box that meets {V <= eps} (the others are
+  // outside leaves, V > eps): that set is convex and holds x_d, so V itself decreases on it when
+  // V's centre is x_d (exactly, as the certifier sets it) and the set lies in H (V > eps on
+  // every face of H; the set is convex and x_d lies in H).
+  if (ch.M.center != M.c.x_desired) fail("candidate.center: not the desired plane x_d");
+  for (int i = 0; i < 3; ++i)
+    for (const double at : {ch.local_root.lo(i), ch.local_root.hi(i)}) {
+      CBox face = ch.local_root;
+      face.lo(i) = face.hi(i) = at;
+      if (!ch.exceeds_eps(face, 0)) fail("local.root: V > eps on the faces of H not proved");
+    }
   for (const Leaf& l : shell)
     if (ch.touches_boundary(l.box) && l.verdict != "outside")
       fail("shell: a " + l.verdict + " leaf touches the root's boundary: " + box_text(l.box));
   for (const Leaf& l : local)
-    if (l.verdict != "local") fail("local: a leaf is '" + l.verdict + "', not local");
+    if (l.verdict != "local" && l.verdict != "outside")
+      fail("local: a leaf is '" + l.verdict + "', not local or outside");
 
   // Every leaf's claim, in parallel.
   std::vector<const Leaf*> all;
@@ -491,7 +558,11 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
 #pragma omp parallel for schedule(dynamic, 16)
   for (long i = 0; i < total; ++i) {
     if (stop) continue;
-    const std::string why = ch.check(all[i]->box, all[i]->verdict, *scale[i], 0);
+    const bool local_leaf = i >= res.shell_leaves;
+    const std::string verdict = local_leaf && all[i]->verdict == "outside"
+                                    ? "outside the local level set"
+                                    : all[i]->verdict;
+    const std::string why = ch.check(all[i]->box, verdict, *scale[i], 0);
     if (!why.empty() && options.stop_at_first_failure) stop = true;
     const long n = ++done;
     std::lock_guard<std::mutex> lock(mutex);

@@ -2,8 +2,9 @@
 // a box of calibration errors: focal scales fx, fy in [1 - 0.1 s, 1 + 0.1 s], principal point
 // offsets u0, v0 in [-10 s, 10 s] px, s the fraction of the target box (s = 1: +-10 %,
 // +-10 px). Counters: boxes evaluated by the branch and bound (shell, local), leaves, the
-// level c (fixed at 0.005, so that the work, not the level, varies with the width), the
-// parameter boxes met, threads and certified (1 / 0). Arguments: s x 1000, threads (the
+// level c (fixed at 0.001, the level certified at the target, so that the work, not the level,
+// varies with the width), the parameter cells of the partition, the parameter boxes met
+// (cells and their ancestors), threads and certified (1 / 0). Arguments: s x 1000, threads (the
 // result does not depend on them; the time does). Run:
 //   build/bench/bench_certify --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -28,8 +29,8 @@ void BM_CertifyDecoupled(benchmark::State& state) {
       {ServoParameter::kU0Offset, -10 * s, 10 * s},
       {ServoParameter::kV0Offset, -10 * s, 10 * s}};
   ServoCertifyOptions opt;
-  opt.certify.budget_seconds = 120;
-  opt.certify.level = 0.005;
+  opt.certify.budget_seconds = 600;
+  opt.certify.level = 0.001;
   opt.certify.threads = threads;
   ServoCertificate cert;
   for (auto _ : state) cert = certify_servo(scenario, box, opt);
@@ -40,12 +41,13 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   state.counters["shell_boxes"] = double(r.stats.shell_boxes);
   state.counters["local_boxes"] = double(r.stats.local_boxes);
   state.counters["leaves"] = double(r.stats.leaves);
+  state.counters["parameter_cells"] = double(r.stats.parameter_cells);
   state.counters["parameter_boxes"] = double(cert.parameter_boxes);
   state.counters["threads"] = threads;
 }
 
-// s = 0.0125 ... 0.5 (x 1000) on one thread, then the target s = 1 (refused: see
-// docs/certify.md), then s = 0.2 and 0.5 on two threads (the same boxes).
+// s = 0.0125 ... 1 (x 1000; s = 1 is the target) on one thread, then s = 0.5 and 1 on
+// two threads (the same boxes).
 BENCHMARK(BM_CertifyDecoupled)
     ->Args({12, 1})
     ->Args({25, 1})
@@ -54,8 +56,8 @@ BENCHMARK(BM_CertifyDecoupled)
     ->Args({200, 1})
     ->Args({500, 1})
     ->Args({1000, 1})
-    ->Args({200, 2})
     ->Args({500, 2})
+    ->Args({1000, 2})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

@@ -74,6 +74,13 @@ TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   const RunResult bad_level = slvs("check-certificate level.json --first-failure --quiet");
   EXPECT_EQ(bad_level.exit_code, 1) << bad_level.out;
 
+  // A larger eps: {V <= eps} no longer lies in the local root H.
+  nlohmann::json eps = cert;
+  eps["eps"] = 4 * cert["eps"].get<double>();
+  std::ofstream(dir_ / "eps.json") << eps.dump();
+  const RunResult bad_eps = slvs("check-certificate eps.json --first-failure --quiet");
+  EXPECT_EQ(bad_eps.exit_code, 1) << bad_eps.out;
+
   // A box moved: no longer the tree's leaf.
   nlohmann::json box = cert;
   auto& b = box["shell"]["boxes"][0];

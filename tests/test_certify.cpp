@@ -156,6 +156,9 @@ void print(const char* name, const ServoCertificate& cert) {
       r.stats.seconds_branch_and_bound);
 }
 
+void expect_full_pose_soundness(const ServoCertificate& cert,
+                                const std::vector<ServoParameterRange>& ranges);
+
 // The target: focal scale in [0.9, 1.1], principal-point offsets in [-10, 10] px, the
 // decoupled set with taught s* and L*, at the fixed level c = 0.001 (|alpha|, |beta| up to
 // 3.3 deg, |gamma - gamma_d| up to 2.7 cm). The parameter box is cut into cells first (845),
@@ -174,6 +177,8 @@ TEST(CertifyServo, DecoupledTaughtUnderCalibrationErrors) {
   EXPECT_EQ(
       cert.result.local.count(BoxVerdict::kLocal) + cert.result.local.count(BoxVerdict::kOutside),
       long(cert.result.local.leaves().size()));
+  // The claim, on the full-pose plant, every parameter drawn from the target box.
+  expect_full_pose_soundness(cert, calibration_box(0.1, 10.0));
 }
 
 // What the certifier reaches within the budget: focal scale +-0.5 %, principal point +-0.5 px,
@@ -257,9 +262,8 @@ TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {
 
 // Soundness: random starts inside the certified set (V <= c within the root box), every
 // parameter drawn from the box, simulated with the FULL-POSE model: all converge.
-TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
-  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+void expect_full_pose_soundness(const ServoCertificate& cert,
+                                const std::vector<ServoParameterRange>& ranges) {
   const Box root = cert.result.shell.root.head(3);
   const Eigen::Matrix3d P = cert.candidate.P;
   const Eigen::Vector3d xs = cert.candidate.center;
@@ -267,7 +271,6 @@ TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
   const int starts = std::getenv("SLVS_SOUNDNESS_STARTS")
                          ? std::atoi(std::getenv("SLVS_SOUNDNESS_STARTS"))
                          : 10000;
-  const auto ranges = calibration_box(0.005, 0.5);
   std::atomic<int> next{0}, converged{0}, failed{0};
   std::mutex mutex;
   std::string first_failure;
@@ -318,6 +321,12 @@ TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
               starts, c, seconds);
   EXPECT_EQ(failed.load(), 0) << first_failure;
   EXPECT_EQ(converged.load(), starts);
+}
+
+TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
+  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
+  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  expect_full_pose_soundness(cert, calibration_box(0.005, 0.5));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <queue>
 #ifdef _OPENMP
@@ -995,9 +996,11 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   Box H;
   double eps = 0.0;
   bool local_timed_out = false;  // the time budget ended inside the local check
+  double try_deadline = kInf;    // a try of the eps growth ends here (seconds since t0)
   const std::function<bool()> out_of_time = [&] {
-    local_timed_out = local_timed_out || seconds_since(t0) > opt.budget_seconds;
-    return local_timed_out;
+    const double t = seconds_since(t0);
+    local_timed_out = local_timed_out || t > opt.budget_seconds;
+    return local_timed_out || t > try_deadline;
   };
   // The parameter cells, at the top of both partitions.
   const auto t_cells = Clock::now();
@@ -1010,8 +1013,12 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   if (opt.progress && m > 0 && opt.parameter_probes > 0)
     opt.progress(std::to_string(res.stats.parameter_cells) + " parameter cells (" +
                  std::to_string(res.stats.seconds_parameter_partition) + " s)");
-  // Once the parameters are partitioned, only the states are split.
-  const int split_dims = opt.split_parameters_in_cells || res.stats.parameter_cells == 1 ? -1 : n;
+  // Once the parameters are partitioned (into one cell or more), the local check splits only
+  // the states: a growth try that fails then fails within its box allowance, without new
+  // parameter boxes (at +-2 %, +-2 px, c = 0.001: 21.4 s with them and 2,941 parameter boxes,
+  // 0.65 s without). The shell may still split the parameters where its hints say so (at
+  // +-5 %, +-5 px in 40 s it reached c = 0.0058 that way, and did not certify 0.0029 without).
+  const int split_dims = opt.split_parameters_in_cells ? -1 : n;
   const std::string local_budget_ended = "the time budget ended in the local stability check";
   const bool level_set = problem.lyapunov_is_local_quadratic();
   auto local_ok = [&](double e, long budget) -> bool {
@@ -1051,9 +1058,27 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     if (local_ok(bad, budget)) {
       good = bad;
       long last = long(local_tree.nodes.size());
+      // The growth may use the whole budget for a fixed level (it is then the whole proof),
+      // else half of it (the shell's ladder gets the rest). A try is skipped when it would not
+      // end in time (its time predicted from the ratio of the last two tries, 8 at first), and
+      // stopped at the end of that time.
+      const double growth_budget = opt.level ? opt.budget_seconds : 0.5 * opt.budget_seconds;
+      double last_seconds = 0.0, ratio = 8.0;
       for (double e = std::min(4.0 * good, c); level_set && good < c; e = std::min(4.0 * e, c)) {
+        const double start = seconds_since(t0);
+        if (last_seconds > 0.0 && start + ratio * last_seconds > growth_budget) break;
         const long allowed = std::min(opt.max_local_boxes, std::max<long>(2000, 32 * last));
-        if (!local_ok(e, allowed)) break;  // local_tree and H keep the last success
+        try_deadline = growth_budget;
+        const bool proved = local_ok(e, allowed);
+        try_deadline = kInf;
+        const double seconds = seconds_since(t0) - start;
+        if (opt.progress)
+          opt.progress("local check: eps = " + std::to_string(e) +
+                       (proved ? " proved" : " not proved") + " in " + std::to_string(seconds) +
+                       " s");
+        if (!proved) break;  // local_tree and H keep the last success
+        if (last_seconds > 0.0) ratio = std::clamp(seconds / last_seconds, 4.0, 16.0);
+        last_seconds = seconds;
         good = e;
         last = long(local_tree.nodes.size());
       }
@@ -1240,8 +1265,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
           for (int k = 0; k < upto; ++k)
             hint(k) = (b.hi(k) - b.lo(k)) / std::max(1e-300, root.hi(k) - root.lo(k));
         }
-        int d = choose_split(b, root, hint, opt.min_relative_width, split_dims);
-        if (d < 0 && split_dims >= 0) d = choose_split(b, root, hint, opt.min_relative_width);
+        const int d = choose_split(b, root, hint, opt.min_relative_width);
         if (d < 0) {
           // Smallest size and not proved: the level goes below this box.
           cut(vlo * (1.0 - 1e-9), "a box at the smallest size could not be proved, at V >= " +

@@ -190,9 +190,10 @@ struct CertifyOptions {
   int parameter_probes = 16;
   double probe_loss = 0.7;
   long max_parameter_cells = 4096;
-  // Whether the local check and the branch and bound may split the parameters below the cells
-  // (when there is more than one cell). Split there, each state subtree splits them again, and
-  // a problem's parameter-only work is redone for every new parameter box.
+  // Whether the local check may split the parameters below the cells (it does anyway where a
+  // state box cannot be split further). Split there, each
+  // state subtree splits them again, and a problem's parameter-only work is redone for every
+  // new parameter box. The shell's branch and bound splits them where its hints say so.
   bool split_parameters_in_cells = false;
   // Progress lines (the phase, the level, boxes, elapsed seconds), about every 5 s of the
   // branch and bound and at each phase; none when empty.

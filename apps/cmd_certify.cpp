@@ -162,8 +162,9 @@ int run(const CertifyCli& cli) {
             << ")\n  level c:     " << r.level << "  (eps " << r.eps << ", started at "
             << r.initial_level << ")\n  boxes:       " << r.stats.shell_boxes << " evaluated, "
             << r.stats.leaves << " leaves (" << r.stats.outside << " outside, " << r.stats.inner
-            << " inner, " << r.stats.decrease << " decrease), " << r.stats.local
-            << " local\n  time:        " << cert.seconds << " s\n";
+            << " inner, " << r.stats.decrease << " decrease), " << r.stats.local << " local, "
+            << r.stats.parameter_cells << " parameter cells\n  time:        " << cert.seconds
+            << " s\n";
   if (r.counterexamples.empty()) {
     std::cout << "  counterexamples: none found\n";
   } else {

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <queue>
 #ifdef _OPENMP
@@ -672,6 +671,20 @@ struct Tree {
   }
 };
 
+// Calls work(problem, k) for k = 0 .. count - 1, in parallel on the workers (the problem and its
+// clones, one per thread; dynamic schedule), or in order on the first one.
+void for_each_on_workers(const std::vector<CertificationProblem*>& workers, int count,
+                         const std::function<void(CertificationProblem&, int)>& work) {
+#ifdef _OPENMP
+  if (workers.size() > 1) {
+#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
+    for (int k = 0; k < count; ++k) work(*workers[omp_get_thread_num()], k);
+    return;
+  }
+#endif
+  for (int k = 0; k < count; ++k) work(*workers[0], k);
+}
+
 // Replays the splits of `cells` (a tree over the parameters) under node `at` of `tree`, whose
 // parameters start at dimension n; returns the new leaves in preorder.
 std::vector<int> graft(Tree& tree, int at, const Tree& cells, int n) {
@@ -753,15 +766,7 @@ bool prove_local(const std::vector<CertificationProblem*>& workers, const Box& r
       }
       local[k] = pb.local(b);
     };
-#ifdef _OPENMP
-    if (workers.size() > 1) {
-#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
-      for (int k = 0; k < int(ids.size()); ++k) evaluate(*workers[omp_get_thread_num()], k);
-    } else
-#endif
-    {
-      for (int k = 0; k < int(ids.size()); ++k) evaluate(*workers[0], k);
-    }
+    for_each_on_workers(workers, int(ids.size()), evaluate);
     std::vector<int> pushed;
     for (int k = 0; k < int(ids.size()); ++k) {
       const int i = ids[k];
@@ -863,7 +868,6 @@ Tree partition_parameters(const std::vector<CertificationProblem*>& workers, con
     std::vector<Result> results(nc * (np + 1));
     auto evaluate = [&](CertificationProblem& pb, int k) {
       const Box cell = cells.box(now[k % nc]);
-      const Eigen::VectorXd& x = probes[std::min(k / nc, np - 1)];
       if (k / nc == np) {  // the local probe
         const Box z = Box::concat(local_probe, cell);
         const CertificationProblem::Local l = pb.local(z);
@@ -871,22 +875,14 @@ Tree partition_parameters(const std::vector<CertificationProblem*>& workers, con
         // (no hint: where the local test fails, the parameters are split by width)
         return;
       }
+      const Eigen::VectorXd& x = probes[k / nc];
       const CertificationProblem::Point pt = pb.point(at(x, cell.mid()));
       if (!pt.defined || !(pt.Vdot < 0.0)) return;  // left to the branch and bound
       const CertificationProblem::Shell sh = pb.shell(probe_box(x, cell));
       results[k].fine = proved_within(sh, (1.0 - opt.probe_loss) * pt.Vdot);
       if (!results[k].fine && sh.hint.size() == n + m) results[k].hint = sh.hint.tail(m);
     };
-    const int total = int(results.size());
-#ifdef _OPENMP
-    if (workers.size() > 1) {
-#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
-      for (int k = 0; k < total; ++k) evaluate(*workers[omp_get_thread_num()], k);
-    } else
-#endif
-    {
-      for (int k = 0; k < total; ++k) evaluate(problem, k);
-    }
+    for_each_on_workers(workers, int(results.size()), evaluate);
     for (int j = 0; j < int(now.size()); ++j) {
       Eigen::VectorXd hint = Eigen::VectorXd::Zero(m);
       bool fine = true;
@@ -1041,7 +1037,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   // than the shell needs: a found eps is grown (times 4, up to c) while each try is proved
   // within 32 times the boxes of the one before (a try costs about 8 times the one before when
   // it holds, the state boxes scaling with the radius cubed; a try that fails tends to split
-  // without end) and within the time budget.
+  // without end) and within the growth's share of the time budget.
   const long search_budget = std::clamp<long>(opt.max_local_boxes / 4, 50, 5000);
   if (opt.eps) {
     eps = *opt.eps;
@@ -1052,7 +1048,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   } else {
     // Largest eps (log-bisection) for which (b) and (c) are proved with a small budget.
     // A small inner region leaves room for the ladder; with the level set rule eps starts
-    // smaller still and grows (each doubling costs about as much as all the tries before it).
+    // smaller still and grows (below).
     double good = 0.0, bad = (level_set ? 1e-4 : 0.02) * c;
     const long budget = level_set ? opt.max_local_boxes : search_budget;
     if (local_ok(bad, budget)) {
@@ -1193,17 +1189,9 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       }
       evaluated.assign(ids.size(), Evaluated{});
       const double c_batch = c;
-#ifdef _OPENMP
-      if (workers.size() > 1) {
-#pragma omp parallel for num_threads(int(workers.size())) schedule(dynamic, 1)
-        for (int k = 0; k < int(ids.size()); ++k)
-          evaluate_box(*workers[omp_get_thread_num()], tree.box(ids[k]), c_batch, evaluated[k]);
-      } else
-#endif
-      {
-        for (int k = 0; k < int(ids.size()); ++k)
-          evaluate_box(problem, tree.box(ids[k]), c_batch, evaluated[k]);
-      }
+      for_each_on_workers(workers, int(ids.size()), [&](CertificationProblem& pb, int k) {
+        evaluate_box(pb, tree.box(ids[k]), c_batch, evaluated[k]);
+      });
       for (int k = 0; k < int(ids.size()); ++k) {
         if (!refusal.empty()) {
           queue.push({0.0, ids[k]});  // undecided (the run is refused anyway)

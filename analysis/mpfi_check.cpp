@@ -242,9 +242,8 @@ Eval evaluate(const Model& M, const CBox& z, bool want_vdot, bool want_jacobian)
   return out;
 }
 
-// Every symmetric matrix in S is positive definite: Rohn's bound (above), else midpoint-radius
-// (lambda_min(Sc) - |R|_F, checked by a Cholesky factorisation in MPFI), else interval Cholesky
-// of S itself.
+// The interval Cholesky factorisation of S runs with positive pivots (then every symmetric
+// matrix in S is positive definite).
 bool cholesky_ok(Eigen::Matrix<MI, 3, 3> S) {
   for (int j = 0; j < 3; ++j) {
     MI s = S(j, j);
@@ -291,6 +290,9 @@ bool rohn_ok(const Eigen::Matrix<MI, 3, 3>& S) {
   return cholesky_ok(C);
 }
 
+// Every symmetric matrix in S is positive definite: Rohn's bound (above), else midpoint-radius
+// (lambda_min(Sc) - |R|_F, checked by a Cholesky factorisation in MPFI), else interval Cholesky
+// of S itself.
 bool positive_definite(const Eigen::Matrix<MI, 3, 3>& S) {
   if (rohn_ok(S)) return true;
   Eigen::Matrix<MI, 3, 3> C;

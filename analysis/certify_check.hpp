@@ -1,11 +1,19 @@
 // Independent re-verification of a servo certificate (certificate.json, docs/certify.md).
 //
 // A separate code path from the certifier (certify.cpp, certify_servo.cpp, interval_servo.cpp):
-// other interval arithmetic (MPFI: MPFR bounds with directed rounding, instead of
-// Boost.Interval), other enclosures (natural extension intersected with the mean-value form
-// g(z_c) + grad g(Z) (Z - z_c), grad g by forward-mode autodiff over MPFI intervals, instead of
-// first-order Taylor models), its own tree reader and positive-definiteness test. Only the loop
-// formulas (interval_servo_loop.hpp, the same model code the simulator runs) are shared.
+// other interval arithmetic (MPFI: MPFR bounds with directed rounding, instead of FastInterval
+// over Boost.Interval with the FPU rounding upward), its own tree reader, claims, V enclosure,
+// parameter-only stage assembly and positive-definiteness test. Two enclosures, each sound on its
+// own, a claim holding when either proves it:
+//   - Taylor models over MPFI (the first- and second-order model algebra of interval_taylor.hpp
+//     and interval_taylor2.hpp, instantiated on MpfiInterval): the parameter-only stage as
+//     first-order models in p with a remainder from second-order models on K^m sub-boxes
+//     (cached per parameter box), the loop as first-order models in (x, p), d/dx by autodiff
+//     over them;
+//   - the natural extension intersected with the mean-value form g(z_c) + grad g(Z) (Z - z_c),
+//     grad g by forward-mode autodiff over MPFI intervals.
+// Shared with the certifier: the loop formulas (interval_servo_loop.hpp, the same model code the
+// simulator runs) and the Taylor-model algebra (templated over the interval type).
 //
 // What it checks, from the certificate's scenario (rebuilt from scenario_toml), parameter box,
 // candidate (P, x*), levels c > eps, and the two partition trees:
@@ -33,6 +41,8 @@ struct CheckOptions {
   // For local leaves, which the certifier makes large (its Taylor-model Jacobian is tighter
   // than this checker's mean-value one, which needs the pieces).
   int max_local_depth = 12;
+  // Sub-boxes per parameter for the remainder of the parameter-only stage's models.
+  int stage_subdivisions = 2;
   int threads = 0;                     // 0: OpenMP default
   bool progress = false;               // lines on stderr
   int max_failures = 10;               // failures listed

@@ -160,21 +160,6 @@ Interval rigorous_atan(const Interval& x) {
   return atan_fi(FI(x)).to_interval();
 }
 
-// Every scalar of stage A, in a fixed order (the same for every scalar type).
-template <class T>
-std::vector<T*> scalars(StageA<T>& A) {
-  std::vector<T*> out;
-  for (int i = 0; i < A.s_star.size(); ++i) out.push_back(&A.s_star(i));
-  out.push_back(&A.a_star);
-  for (int i = 0; i < A.L_star.rows(); ++i)
-    for (int j = 0; j < A.L_star.cols(); ++j) out.push_back(&A.L_star(i, j));
-  for (int i = 0; i < A.G.rows(); ++i)
-    for (int j = 0; j < A.G.cols(); ++j) out.push_back(&A.G(i, j));
-  out.push_back(&A.gain);
-  for (T& v : A.margins.value) out.push_back(&v);
-  return out;
-}
-
 struct ServoIntervalModel::Impl {
   ServoSystem sys;
   std::vector<ServoParameter> params;
@@ -227,8 +212,8 @@ struct ServoIntervalModel::Impl {
     out.G.resize(A0.G.rows(), A0.G.cols());
     for (std::size_t i = 0; i < A0.margins.value.size(); ++i)
       out.margins.add(TM(0.0), A0.margins.scale[i]);
-    const std::vector<D8*> affine = scalars(A0);
-    const std::vector<TM*> result = scalars(out);
+    const std::vector<D8*> affine = stage_scalars(A0);
+    const std::vector<TM*> result = stage_scalars(out);
     for (std::size_t i = 0; i < result.size(); ++i) {
       TM u;
       u.c = FI(affine[i]->value());
@@ -265,7 +250,7 @@ struct ServoIntervalModel::Impl {
         t.push_back(h.upper() > 0.0 ? (sub[j] - TM2(whole_symbols[j].c)) / TM2(h) : TM2(0.0));
       }
       StageA<TM2> S = stage_a<TM2>(c, loop_params<TM2>(sub));
-      const std::vector<TM2*> part = scalars(S);
+      const std::vector<TM2*> part = stage_scalars(S);
       for (std::size_t i = 0; i < result.size(); ++i) {
         TM2 d = *part[i] - TM2(result[i]->c);
         for (int j = 0; j < M; ++j) d -= TM2(result[i]->g[3 + j]) * t[j];

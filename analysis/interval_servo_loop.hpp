@@ -357,6 +357,21 @@ struct StageA {
   Margins<T> margins;  // validity of the desired spots (taught)
 };
 
+// Every scalar of stage A, in a fixed order (the same for every scalar type).
+template <class T>
+std::vector<T*> stage_scalars(StageA<T>& A) {
+  std::vector<T*> out;
+  for (int i = 0; i < A.s_star.size(); ++i) out.push_back(&A.s_star(i));
+  out.push_back(&A.a_star);
+  for (int i = 0; i < A.L_star.rows(); ++i)
+    for (int j = 0; j < A.L_star.cols(); ++j) out.push_back(&A.L_star(i, j));
+  for (int i = 0; i < A.G.rows(); ++i)
+    for (int j = 0; j < A.G.cols(); ++j) out.push_back(&A.G(i, j));
+  out.push_back(&A.gain);
+  for (T& v : A.margins.value) out.push_back(&v);
+  return out;
+}
+
 template <class T>
 StageA<T> stage_a(const Constants& c, const LoopParams<T>& p) {
   StageA<T> A;

@@ -1,4 +1,5 @@
-// First-order Taylor models over FastInterval (docs/certify.md section 2.3).
+// First-order Taylor models over an interval type (docs/certify.md section 2.3): FastInterval
+// for the certifier, MpfiInterval for the independent checker (certify_check.hpp).
 //
 // A box Z of z in R^D is mapped to normalised symbols t in [-1, 1]^D: z_k = m_k + h_k t_k. A
 // Taylor model u = (c, g, r) encloses a function u(z) on Z when, for every z in Z,
@@ -14,23 +15,51 @@
 // dependencies (the symmetric spots of the cross, s and s*(p) sharing the parameters) then
 // cancel exactly, and the overestimation is quadratic in the box width instead of linear.
 //
-// Same contract as FastInterval: inside a RoundingGuard, in -frounding-math translation units.
+// Over FastInterval, the same contract as FastInterval: inside a RoundingGuard, in
+// -frounding-math translation units. Over another interval type I (with + - * /, sqrt, square,
+// hull, mag, mid, contains_zero, I::whole() and mark_undefined_for(I) found by lookup), every
+// bound is computed in I's arithmetic.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <type_traits>
 
 #include <slvs/analysis/interval_fast.hpp>
 #include <slvs/analysis/interval_num_traits.hpp>
 
 namespace slvs {
 
-template <int N>
+namespace taylor_detail {
+// The enclosure [-s, s] of a sum of magnitudes: in double arithmetic rounding upward for
+// FastInterval (inside its RoundingGuard), in I's arithmetic otherwise.
+template <class I, std::size_t N>
+I symmetric_sum(const std::array<I, N>& g) {
+  if constexpr (std::is_same_v<I, FastInterval>) {
+    double s = 0.0;  // rounds upward (RoundingGuard)
+    for (const I& v : g) s += v.mag();
+    return I(-s, s);
+  } else {
+    I s(0.0);
+    for (const I& v : g) s += I(v.mag());
+    return I(-s.upper(), s.upper());
+  }
+}
+template <class I>
+void mark_undefined(const char* why) {
+  if constexpr (std::is_same_v<I, FastInterval>)
+    interval_mark_undefined(why);
+  else
+    mark_undefined_for(I(0.0));
+}
+}  // namespace taylor_detail
+
+template <int N, class I = FastInterval>
 class TaylorModel {
  public:
-  using FI = FastInterval;
+  using FI = I;
   FI c;
   std::array<FI, N> g;
   FI r;
@@ -61,12 +90,8 @@ class TaylorModel {
     return u;
   }
 
-  // Sum of |g_k| (an upper bound: the double sum of magnitudes rounds upward).
-  FI linear_bound() const {
-    double s = 0.0;
-    for (int k = 0; k < N; ++k) s += g[k].mag();
-    return FI(-s, s);
-  }
+  // Sum of |g_k| (an upper bound), as [-s, s].
+  FI linear_bound() const { return taylor_detail::symmetric_sum(g); }
   // The enclosure of u over the box.
   FI range() const { return c + linear_bound() + r; }
   // u - c over the box (the linear part and the remainder).
@@ -192,7 +217,7 @@ class TaylorModel {
     return u;
   }
   static TaylorModel undefined(const char* why) {
-    interval_mark_undefined(why);
+    taylor_detail::mark_undefined<I>(why);
     TaylorModel u;
     u.c = FI::whole();
     return u;
@@ -202,7 +227,7 @@ class TaylorModel {
 }  // namespace slvs
 
 namespace Eigen {
-template <int N>
-struct NumTraits<slvs::TaylorModel<N>> : slvs::IntervalNumTraits<slvs::TaylorModel<N>, 8, 40, 120> {
-};
+template <int N, class I>
+struct NumTraits<slvs::TaylorModel<N, I>>
+    : slvs::IntervalNumTraits<slvs::TaylorModel<N, I>, 8, 40, 120> {};
 }  // namespace Eigen

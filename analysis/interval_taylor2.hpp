@@ -1,4 +1,5 @@
-// Second-order Taylor models over FastInterval (docs/certify.md section 2.3).
+// Second-order Taylor models over an interval type (docs/certify.md section 2.3), as
+// interval_taylor.hpp: FastInterval for the certifier, MpfiInterval for the checker.
 //
 // A box Z of z in R^N is mapped to normalised symbols t in [-1, 1]^N: z_k = m_k + h_k t_k. A
 // second-order Taylor model u = (c, g, H, r) encloses u(z) on Z when, for every z in Z,
@@ -16,21 +17,21 @@
 // stage of the servo loop (s*(p), L*(p) and its pseudo-inverse), whose first-order terms cancel
 // between opposite lasers so that its variation is mostly quadratic in p.
 //
-// Same contract as FastInterval: inside a RoundingGuard, in -frounding-math translation units.
+// Over FastInterval, inside a RoundingGuard, in -frounding-math translation units; over another
+// interval type, every bound in its arithmetic (interval_taylor.hpp).
 #pragma once
 
 #include <array>
 #include <cmath>
 
-#include <slvs/analysis/interval_fast.hpp>
-#include <slvs/analysis/interval_num_traits.hpp>
+#include <slvs/analysis/interval_taylor.hpp>
 
 namespace slvs {
 
-template <int N>
+template <int N, class I = FastInterval>
 class TaylorModel2 {
  public:
-  using FI = FastInterval;
+  using FI = I;
   static constexpr int kQuadratic = N * (N + 1) / 2;
   // Index of H_kl, k <= l, in h.
   static constexpr int index(int k, int l) { return k * (2 * N - k + 1) / 2 + (l - k); }
@@ -75,11 +76,7 @@ class TaylorModel2 {
   }
 
   // Ranges over the box of the linear part, the quadratic part, and u - c.
-  FI linear_range() const {
-    double s = 0.0;  // rounds upward (RoundingGuard)
-    for (int k = 0; k < N; ++k) s += g[k].mag();
-    return FI(-s, s);
-  }
+  FI linear_range() const { return taylor_detail::symmetric_sum(g); }
   FI quadratic_range() const {
     FI s(0.0);
     for (int k = 0; k < N; ++k) {
@@ -216,7 +213,7 @@ class TaylorModel2 {
     return d;
   }
   static TaylorModel2 undefined(const char* why) {
-    interval_mark_undefined(why);
+    taylor_detail::mark_undefined<I>(why);
     return whole();
   }
 };
@@ -224,7 +221,7 @@ class TaylorModel2 {
 }  // namespace slvs
 
 namespace Eigen {
-template <int N>
-struct NumTraits<slvs::TaylorModel2<N>>
-    : slvs::IntervalNumTraits<slvs::TaylorModel2<N>, 16, 80, 400> {};
+template <int N, class I>
+struct NumTraits<slvs::TaylorModel2<N, I>>
+    : slvs::IntervalNumTraits<slvs::TaylorModel2<N, I>, 16, 80, 400> {};
 }  // namespace Eigen

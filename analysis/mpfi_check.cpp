@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <tuple>
@@ -18,10 +20,44 @@
 #endif
 
 #include <slvs/analysis/interval_servo_loop.hpp>
+#include <slvs/analysis/interval_taylor.hpp>
+#include <slvs/analysis/interval_taylor2.hpp>
 #include <slvs/analysis/mpfi_interval.hpp>
 #include <slvs/sim/scenario_toml.hpp>
 
 namespace slvs {
+
+// Taylor models over MPFI: first order in (x, p) for the loop (symbols 0..2 the states, 3.. the
+// parameters), second order in p for the parameter-only stage (symbols 0..m-1).
+using CheckTM = TaylorModel<servo_loop::kMaxDim, MpfiInterval>;
+using CheckTM2 = TaylorModel2<servo_loop::kSlots, MpfiInterval>;
+
+// The scalar helpers interval_servo_loop.hpp asks for (found by argument-dependent lookup).
+[[maybe_unused]] static double mid_of(const CheckTM& v) {
+  return v.c.mid();
+}
+[[maybe_unused]] static double mid_of(const CheckTM2& v) {
+  return v.c.mid();
+}
+[[maybe_unused]] static void mark_undefined_for(const CheckTM&) {
+  mpfi_undefined_flag = true;
+}
+[[maybe_unused]] static void mark_undefined_for(const CheckTM2&) {
+  mpfi_undefined_flag = true;
+}
+[[maybe_unused]] static CheckTM sq(const CheckTM& v) {
+  return square(v);
+}
+[[maybe_unused]] static CheckTM2 sq(const CheckTM2& v) {
+  return square(v);
+}
+[[maybe_unused]] static CheckTM atan_t(const CheckTM& v) {
+  return CheckTM::atan_with(v, atan(v.c));
+}
+[[maybe_unused]] static CheckTM2 atan_t(const CheckTM2& v) {
+  return CheckTM2::atan_with(v, atan(v.c));
+}
+
 namespace {
 
 using json = nlohmann::json;
@@ -242,6 +278,172 @@ Eval evaluate(const Model& M, const CBox& z, bool want_vdot, bool want_jacobian)
   return out;
 }
 
+// The same enclosures from Taylor models over MPFI: the parameter-only stage (s*, L*, G and the
+// desired spots' margins) as first-order models in the parameter symbols, whose remainder is the
+// hull over K^m sub-boxes of the range of a second-order model of what the affine part misses
+// (cached per parameter box); then the loop as first-order models in (x, p), with d/dx by
+// forward-mode autodiff over them. The first-order dependence on p that G(p) and e(x, p) share
+// then cancels, which intervals alone cannot do: over a parameter cell of the target
+// certificate, the natural extension of L* is hundreds of times wider than its variation.
+class TaylorEvaluator {
+ public:
+  using ADT = Eigen::AutoDiffScalar<Eigen::Matrix<CheckTM, 3, 1>>;
+
+  TaylorEvaluator(const Model& model, int subdivisions) : M_(model), K_(subdivisions) {}
+
+  Eval evaluate(const CBox& z, bool want_vdot, bool want_jacobian) {
+    const int m = M_.m;
+    Eval out;
+    std::vector<CheckTM> pt;
+    for (int j = 0; j < m; ++j)
+      pt.push_back(CheckTM::variable(MI(z.lo(3 + j), z.hi(3 + j)), 3 + j));
+    const std::shared_ptr<const Stage> stage = stage_over(z, pt);
+    if (!stage->defined) return out;
+    clear_mpfi_undefined();
+    Vec3<CheckTM> xt;
+    for (int i = 0; i < 3; ++i) xt(i) = CheckTM::variable(MI(z.lo(i), z.hi(i)), i);
+    Vec3<CheckTM> f;
+    std::vector<CheckTM> margins;
+    if (want_jacobian) {
+      Vec3<ADT> xa;
+      for (int i = 0; i < 3; ++i) xa(i) = ADT(xt(i), 3, i);
+      std::vector<ADT> pa(pt.begin(), pt.end());
+      StageA<ADT> A = lifted(stage->tm);
+      LoopValue<ADT> v;
+      evaluate_loop<ADT>(M_.c, xa, M_.params(pa), A, nullptr, v);
+      for (int i = 0; i < 3; ++i) {
+        f(i) = v.f(i).value();
+        for (int k = 0; k < 3; ++k)
+          out.J(i, k) = v.f(i).derivatives().size() > k ? v.f(i).derivatives()(k).range() : MI(0.0);
+      }
+      for (const ADT& mg : v.margins.value) margins.push_back(mg.value());
+    } else {
+      LoopValue<CheckTM> v;
+      evaluate_loop<CheckTM>(M_.c, xt, M_.params(pt), stage->tm, nullptr, v);
+      f = v.f;
+      margins = v.margins.value;
+    }
+    for (const CheckTM& mg : stage->tm.margins.value) margins.push_back(mg);
+    if (mpfi_undefined()) return out;
+    out.valid = true;
+    for (const CheckTM& mg : margins)
+      if (!(mg.range().lower() > 0.0)) out.valid = false;
+    out.V = quadratic_V(M_, z);
+    if (want_vdot) {
+      // dV/dt = 2 (x - x*)' P f as a model.
+      CheckTM vdot(0.0);
+      for (int i = 0; i < 3; ++i) {
+        CheckTM Pd(0.0);
+        for (int j = 0; j < 3; ++j) Pd += (xt(j) - CheckTM(M_.center(j))) * CheckTM(M_.P(i, j));
+        vdot += CheckTM(2.0) * Pd * f(i);
+      }
+      out.Vdot = vdot.range();
+    }
+    out.defined = !mpfi_undefined();
+    return out;
+  }
+
+ private:
+  struct Stage {
+    StageA<CheckTM> tm;
+    bool defined = false;
+  };
+
+  static StageA<ADT> lifted(const StageA<CheckTM>& A) {
+    StageA<ADT> out;
+    auto lift = [](const CheckTM& v) { return ADT(v); };
+    out.s_star = A.s_star.unaryExpr(lift);
+    out.a_star = lift(A.a_star);
+    out.L_star = A.L_star.unaryExpr(lift);
+    out.G = A.G.unaryExpr(lift);
+    out.gain = lift(A.gain);
+    for (std::size_t i = 0; i < A.margins.value.size(); ++i)
+      out.margins.add(lift(A.margins.value[i]), A.margins.scale[i]);
+    return out;
+  }
+
+  // The stage over the parameter part of z, pt its symbols (cached by the parameter box).
+  std::shared_ptr<const Stage> stage_over(const CBox& z, const std::vector<CheckTM>& pt) {
+    const int m = M_.m;
+    std::vector<double> key;
+    for (int j = 0; j < m; ++j) key.push_back(z.lo(3 + j)), key.push_back(z.hi(3 + j));
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = cache_.find(key);
+      if (it != cache_.end()) return it->second;
+    }
+    auto entry = std::make_shared<Stage>();
+    clear_mpfi_undefined();
+    entry->tm = compute_stage(z, pt);
+    entry->defined = !mpfi_undefined();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (cache_.size() > 4096) cache_.clear();
+    return cache_.emplace(std::move(key), entry).first->second;
+  }
+
+  // u(p) = c + sum_j g_j t_j + r, t_j = (p_j - m_j) / h_j the loop's symbols (m_j = pt[j].c,
+  // h_j = pt[j].g[3 + j]): c, g_j doubles from the value and derivatives at the midpoint (any
+  // affine part is sound, the remainder is computed against it), r the hull over the sub-boxes.
+  StageA<CheckTM> compute_stage(const CBox& z, const std::vector<CheckTM>& pt) const {
+    const int m = M_.m;
+    std::vector<double> mid(m), half(m);
+    for (int j = 0; j < m; ++j) mid[j] = pt[j].c.mid(), half[j] = pt[j].g[3 + j].upper();
+    std::vector<ADM> pm;
+    for (int j = 0; j < m; ++j) pm.push_back(ADM(MI(mid[j]), kMaxDim, 3 + j));
+    StageA<ADM> at_mid = stage_a<ADM>(M_.c, M_.params(pm));
+    StageA<CheckTM> out;
+    out.s_star.resize(at_mid.s_star.size());
+    out.L_star.resize(at_mid.L_star.rows(), 6);
+    out.G.resize(at_mid.G.rows(), at_mid.G.cols());
+    for (std::size_t i = 0; i < at_mid.margins.value.size(); ++i)
+      out.margins.add(CheckTM(0.0), at_mid.margins.scale[i]);
+    const std::vector<ADM*> affine = stage_scalars(at_mid);
+    const std::vector<CheckTM*> result = stage_scalars(out);
+    for (std::size_t i = 0; i < result.size(); ++i) {
+      CheckTM u(affine[i]->value().mid());
+      for (int j = 0; j < m; ++j) {
+        const MI d =
+            affine[i]->derivatives().size() > 3 + j ? affine[i]->derivatives()(3 + j) : MI(0.0);
+        u.g[3 + j] = MI((d * MI(half[j])).mid());
+      }
+      *result[i] = u;
+    }
+    if (mpfi_undefined()) return out;
+    long count = 1;
+    for (int j = 0; j < m; ++j) count *= K_;
+    std::vector<bool> first(result.size(), true);
+    for (long s = 0; s < count; ++s) {
+      std::vector<CheckTM2> sub, t;
+      long rest = s;
+      for (int j = 0; j < m; ++j) {
+        const int i = int(rest % K_);
+        rest /= K_;
+        const double w = z.hi(3 + j) - z.lo(3 + j);
+        const double lo = i == 0 ? z.lo(3 + j) : z.lo(3 + j) + w * double(i) / K_;
+        const double hi = i == K_ - 1 ? z.hi(3 + j) : z.lo(3 + j) + w * double(i + 1) / K_;
+        sub.push_back(CheckTM2::variable(MI(lo, hi), j));
+        t.push_back(half[j] > 0.0 ? (sub[j] - CheckTM2(mid[j])) / CheckTM2(half[j])
+                                  : CheckTM2(0.0));
+      }
+      StageA<CheckTM2> S = stage_a<CheckTM2>(M_.c, M_.params(sub));
+      const std::vector<CheckTM2*> part = stage_scalars(S);
+      for (std::size_t i = 0; i < result.size(); ++i) {
+        CheckTM2 d = *part[i] - CheckTM2(result[i]->c);
+        for (int j = 0; j < m; ++j) d -= CheckTM2(result[i]->g[3 + j]) * t[j];
+        const MI R = d.range();
+        result[i]->r = first[i] ? R : hull(result[i]->r, R);
+        first[i] = false;
+      }
+    }
+    return out;
+  }
+
+  const Model& M_;
+  int K_;
+  std::map<std::vector<double>, std::shared_ptr<const Stage>> cache_;
+  std::mutex mutex_;
+};
+
 // The interval Cholesky factorisation of S runs with positive pivots (then every symmetric
 // matrix in S is positive definite).
 bool cholesky_ok(Eigen::Matrix<MI, 3, 3> S) {
@@ -311,6 +513,7 @@ bool positive_definite(const Eigen::Matrix<MI, 3, 3>& S) {
 
 struct Checker {
   Model M;
+  std::unique_ptr<TaylorEvaluator> taylor;  // over M, set once M is built
   double c = 0, eps = 0;
   CBox root, local_root;
   int max_depth = 6, max_local_depth = 12;
@@ -342,6 +545,21 @@ struct Checker {
     return false;
   }
 
+  // -(P J + J' P) / 2.
+  Eigen::Matrix<MI, 3, 3> negated_symmetric_part(const Eigen::Matrix<MI, 3, 3>& J) const {
+    Eigen::Matrix<MI, 3, 3> S;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        MI pj(0.0), pi(0.0);
+        for (int k = 0; k < 3; ++k) {
+          pj += MI(M.P(i, k)) * J(k, j);
+          pi += MI(M.P(j, k)) * J(k, i);
+        }
+        S(i, j) = -(pj + pi) * MI(0.5);
+      }
+    return S;
+  }
+
   // The verdict's claim on b; empty when it holds, else why not.
   std::string claim(const CBox& b, const std::string& verdict) {
     ++evaluations;
@@ -360,30 +578,31 @@ struct Checker {
       return V.lower() > eps ? "" : "V > eps not proved";
     }
     if (verdict == "decrease") {
+      // Proved by the Taylor models, else by the mean-value forms (each sound on its own).
+      const Eval t = taylor->evaluate(b, true, false);
+      if (t.defined && t.valid && t.Vdot.upper() < 0.0 && (t.V.lower() > eps || in_H(b))) return "";
       const Eval e = evaluate(M, b, true, false);
-      if (!e.defined) return "the loop is not defined over the box";
-      if (!e.valid) return "a validity margin > 0 not proved";
-      if (!(e.Vdot.upper() < 0.0)) return "dV/dt < 0 not proved";
-      if (!(e.V.lower() > eps) && !in_H(b)) return "V > eps not proved outside H";
+      if (!t.defined && !e.defined) return "the loop is not defined over the box";
+      if (!(t.defined && t.valid) && !(e.defined && e.valid))
+        return "a validity margin > 0 not proved";
+      if (!(t.defined && t.Vdot.upper() < 0.0) && !(e.defined && e.Vdot.upper() < 0.0))
+        return "dV/dt < 0 not proved";
+      if (!(quadratic_V(M, b).lower() > eps) && !in_H(b)) return "V > eps not proved outside H";
       return "";
     }
     if (verdict == "local") {
       // A piece outside {V <= eps} needs nothing: the local claim is about that set.
       if (quadratic_V(M, b).lower() > eps) return "";
+      const Eval t = taylor->evaluate(b, false, true);
+      if (t.defined && t.valid && positive_definite(negated_symmetric_part(t.J))) return "";
       const Eval e = evaluate(M, b, false, true);
-      if (!e.defined) return "the loop is not defined over the box";
-      if (!e.valid) return "a validity margin > 0 not proved";
-      Eigen::Matrix<MI, 3, 3> S;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-          MI pj(0.0), pi(0.0);
-          for (int k = 0; k < 3; ++k) {
-            pj += MI(M.P(i, k)) * e.J(k, j);
-            pi += MI(M.P(j, k)) * e.J(k, i);
-          }
-          S(i, j) = -(pj + pi) * MI(0.5);
-        }
-      return positive_definite(S) ? "" : "sym(P J) negative definite not proved";
+      if (!t.defined && !e.defined) return "the loop is not defined over the box";
+      if (!(t.defined && t.valid) && !(e.defined && e.valid))
+        return "a validity margin > 0 not proved";
+      if (!(t.defined && positive_definite(negated_symmetric_part(t.J))) &&
+          !(e.defined && positive_definite(negated_symmetric_part(e.J))))
+        return "sym(P J) negative definite not proved";
+      return "";
     }
     return "unknown verdict '" + verdict + "'";
   }
@@ -489,6 +708,8 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
   } catch (const ServoError& e) {
     bad(std::string("scenario_toml: ") + e.what());
   }
+
+  ch.taylor = std::make_unique<TaylorEvaluator>(ch.M, std::max(1, options.stage_subdivisions));
 
   // The trees.
   const int D = 3 + M.m;

@@ -318,8 +318,15 @@ class TaylorEvaluator {
       }
       for (const ADT& mg : v.margins.value) margins.push_back(mg.value());
     } else {
+      const std::vector<CheckTM> slope = e_slope(xt, pt, *stage);
+      const Tightener<CheckTM> tighten = [&](VecX<CheckTM>& e) {
+        for (int i = 0; i < e.size() && i < int(slope.size()); ++i) {
+          const MI a = e(i).range(), b = slope[i].range();
+          if (b.upper() - b.lower() < a.upper() - a.lower()) e(i) = slope[i];
+        }
+      };
       LoopValue<CheckTM> v;
-      evaluate_loop<CheckTM>(M_.c, xt, M_.params(pt), stage->tm, nullptr, v);
+      evaluate_loop<CheckTM>(M_.c, xt, M_.params(pt), stage->tm, &tighten, v);
       f = v.f;
       margins = v.margins.value;
     }
@@ -348,6 +355,45 @@ class TaylorEvaluator {
     StageA<CheckTM> tm;
     bool defined = false;
   };
+
+  // With s* taught, e(x_d; p) = 0 for every p, so e(x; p) = sum_k d_k e(xi; p) (x_k - x_d,k),
+  // xi on the segment [x_d, x] (the same p): the coefficients as models over hull(X, x_d) x P,
+  // their state terms (symbols of the hull, not of X) moved into the remainder, their parameter
+  // terms kept (the loop's symbols). Empty when s* is not taught or the evaluation is undefined.
+  std::vector<CheckTM> e_slope(const Vec3<CheckTM>& xt, const std::vector<CheckTM>& pt,
+                               const Stage& stage) const {
+    if (!M_.c.taught) return {};
+    const bool was_undefined = mpfi_undefined();
+    clear_mpfi_undefined();
+    Vec3<ADT> xh;
+    for (int i = 0; i < 3; ++i) {
+      const MI box = xt(i).range(), hull_i = hull(box, MI(M_.c.x_desired(i)));
+      xh(i) = ADT(CheckTM::variable(hull_i, i), 3, i);
+    }
+    const std::vector<ADT> pa(pt.begin(), pt.end());
+    const ImagePoints<ADT> spots = measure<ADT>(M_.c, xh, M_.params(pa), nullptr);
+    const VecX<ADT> s = feature_values<ADT>(M_.c, spots, ADT(stage.tm.a_star));
+    std::vector<CheckTM> out;
+    if (!mpfi_undefined()) {
+      for (int i = 0; i < s.size(); ++i) {
+        CheckTM acc(0.0);
+        for (int k = 0; k < 3; ++k) {
+          CheckTM d = s(i).derivatives().size() > k ? s(i).derivatives()(k) : CheckTM(0.0);
+          MI state_part(0.0);
+          for (int j = 0; j < 3; ++j) {
+            state_part += MI(d.g[j].mag());
+            d.g[j] = MI(0.0);
+          }
+          d.r += MI(-state_part.upper(), state_part.upper());
+          acc += d * (xt(k) - CheckTM(M_.c.x_desired(k)));
+        }
+        out.push_back(acc);
+      }
+    }
+    if (was_undefined) mpfi_undefined_flag = true;
+    else clear_mpfi_undefined();
+    return out;
+  }
 
   static StageA<ADT> lifted(const StageA<CheckTM>& A) {
     StageA<ADT> out;

@@ -390,8 +390,10 @@ class TaylorEvaluator {
         out.push_back(acc);
       }
     }
-    if (was_undefined) mpfi_undefined_flag = true;
-    else clear_mpfi_undefined();
+    if (was_undefined)
+      mpfi_undefined_flag = true;
+    else
+      clear_mpfi_undefined();
     return out;
   }
 

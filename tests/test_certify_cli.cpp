@@ -106,4 +106,33 @@ TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   EXPECT_EQ(bad_verdict.exit_code, 1) << bad_verdict.out;
 }
 
+// Certificates over wide parameter boxes pass the checker: one proved by the shell (dV/dt < 0
+// leaves over the whole +-2.5 %, +-2.5 px box) and one by the local check over parameter cells
+// (+-5 %, +-5 px: about 50 cells, 10k local leaves). Both were false alarms of the checker's
+// mean-value forms; its Taylor models over MPFI prove them.
+TEST_F(CertifyCli, WideParameterBoxCertificatesPassTheChecker) {
+  for (const std::string s : {"0.025", "0.05"}) {
+    const std::string px = s == "0.025" ? "2.5" : "5";
+    const std::string lo = s == "0.025" ? "0.975" : "0.95", hi = s == "0.025" ? "1.025" : "1.05";
+    const RunResult r =
+        slvs("certify " + kScenario +
+             " --set 'task.features=\"decoupled\"' --param errors.fx_scale=" + lo + ":" + hi +
+             " --param errors.fy_scale=" + lo + ":" + hi + " --param errors.u0_offset=-" + px +
+             ":" + px + " --param errors.v0_offset=-" + px + ":" + px +
+             " --level 0.001 --out cert" + s + " --no-plot --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    const nlohmann::json cert =
+        nlohmann::json::parse(read_text(dir_ / ("cert" + s) / "certificate.json"));
+    ASSERT_EQ(cert["verdict"], "certified") << s;
+    if (s == "0.025") {
+      EXPECT_GT(cert["shell"]["boxes"].size(), 1000u);  // proved by the shell
+    } else {
+      EXPECT_GT(cert["stats"]["parameter_cells"].get<int>(), 10);  // over parameter cells
+      EXPECT_GT(cert["local"]["boxes"].size(), 1000u);
+    }
+    const RunResult ok = slvs("check-certificate cert" + s + "/certificate.json --quiet");
+    EXPECT_EQ(ok.exit_code, 0) << s << "\n" << ok.out << ok.err;
+  }
+}
+
 }  // namespace

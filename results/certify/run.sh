@@ -6,17 +6,19 @@
 #
 # For each set and width fraction s: slvs certify --param errors.fx_scale=1-0.1s:1+0.1s,
 # errors.fy_scale likewise, errors.u0_offset=-10s:10s, errors.v0_offset likewise (s = 1 is the
-# issue's target box: +-10 %, +-10 px), largest level within the budget. Writes certify.csv and
+# issue's target box: +-10 %, +-10 px), largest level within the budget; then every certified
+# certificate is re-verified by `slvs check-certificate` (CHECK=0 to skip). Writes certify.csv and
 # certify.png here (and one certificate's slices, slices_decoupled.png).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 slvs="${SLVS:-$root/build/slvs}"
 budget="${BUDGET:-30}"
+check="${CHECK:-1}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 scenario="$root/scenarios/default.toml"
-echo "set,width_fraction,fx_lo,fx_hi,pp_px,verdict,level,eps,falsification_bound,shell_boxes,leaves,local_boxes,seconds,detail" > "$work/certify.csv"
+echo "set,width_fraction,fx_lo,fx_hi,pp_px,verdict,level,eps,falsification_bound,shell_boxes,leaves,local_boxes,seconds,detail,checked,check_seconds" > "$work/certify.csv"
 for set in decoupled robust; do
   for s in 0.0025 0.005 0.01 0.02 0.05 0.1 0.2 0.5 1; do
     lo=$(python3 -c "print(1-0.1*$s)"); hi=$(python3 -c "print(1+0.1*$s)"); px=$(python3 -c "print(10*$s)")
@@ -28,7 +30,18 @@ for set in decoupled robust; do
       --param "errors.fx_scale=$lo:$hi" --param "errors.fy_scale=$lo:$hi" \
       --param "errors.u0_offset=-$px:$px" --param "errors.v0_offset=-$px:$px" \
       --budget "$budget" --out "$out" --quiet $plot > "$work/stdout.txt" || true
-    "${SLVS_PYTHON:-/usr/bin/python3}" - "$out/certificate.json" "$set" "$s" "$lo" "$hi" "$px" >> "$work/certify.csv" <<'PY'
+    checked=skipped; check_seconds=""
+    if [ "$check" = 1 ] && grep -q '"verdict": "certified"' "$out/certificate.json"; then
+      echo "check-certificate: $set s=$s" >&2
+      t0=$(date +%s.%N)
+      if "$slvs" check-certificate "$out/certificate.json" --first-failure --quiet > "$work/check.txt"; then
+        checked=passed
+      else
+        checked=failed
+      fi
+      check_seconds=$(python3 -c "import time; print('%.1f' % (time.time() - $t0))")
+    fi
+    "${SLVS_PYTHON:-/usr/bin/python3}" - "$out/certificate.json" "$set" "$s" "$lo" "$hi" "$px" "$checked" "$check_seconds" >> "$work/certify.csv" <<'PY'
 import json, sys
 c = json.load(open(sys.argv[1]))
 st = c["stats"]
@@ -37,7 +50,7 @@ detail = c["detail"].replace(",", ";")
 print(",".join([sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6], c["verdict"],
                 repr(c["level"]), repr(c["eps"]), "" if fb is None else repr(fb),
                 str(st["shell_boxes_evaluated"]), str(st["leaves"]), str(st["local_boxes_evaluated"]),
-                "%.2f" % st["seconds_total"], detail]))
+                "%.2f" % st["seconds_total"], detail, sys.argv[7], sys.argv[8]]))
 PY
     if [ -z "$plot" ]; then cp "$out/certificate.png" "$work/slices_decoupled.png"; fi
   done

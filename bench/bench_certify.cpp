@@ -5,19 +5,22 @@
 // level c (fixed at 0.001, the level certified at the target, so that the work, not the level,
 // varies with the width), the parameter cells of the partition, the parameter boxes met
 // (cells and their ancestors), threads and certified (1 / 0). Arguments: s x 1000, threads (the
-// result does not depend on them; the time does). Run:
+// result does not depend on them; the time does). BM_CheckCertificate: the independent checker
+// (certify_check.hpp) on the certificate of the same box, certified first (untimed); counter
+// vs_certify = its time / the certification's (seconds_total of the same run). Run:
 //   build/bench/bench_certify --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
+#include <slvs/analysis/certify_check.hpp>
 #include <slvs/analysis/certify_servo.hpp>
 
 namespace {
 
 using namespace slvs;
 
-void BM_CertifyDecoupled(benchmark::State& state) {
-  const double s = double(state.range(0)) / 1000.0;
-  const int threads = int(state.range(1));
+ServoCertificate certify_box(double s, int threads) {
   Scenario scenario;
   scenario.task.features = FeatureSetKind::kDecoupled;
   scenario.task.desired = DesiredSource::kTaught;
@@ -32,8 +35,14 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   opt.certify.budget_seconds = 600;
   opt.certify.level = 0.001;
   opt.certify.threads = threads;
+  return certify_servo(scenario, box, opt);
+}
+
+void BM_CertifyDecoupled(benchmark::State& state) {
+  const double s = double(state.range(0)) / 1000.0;
+  const int threads = int(state.range(1));
   ServoCertificate cert;
-  for (auto _ : state) cert = certify_servo(scenario, box, opt);
+  for (auto _ : state) cert = certify_box(s, threads);
   const CertifyResult& r = cert.result;
   state.counters["width_fraction"] = s;
   state.counters["certified"] = r.verdict == "certified" ? 1 : 0;
@@ -43,6 +52,29 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   state.counters["leaves"] = double(r.stats.leaves);
   state.counters["parameter_cells"] = double(r.stats.parameter_cells);
   state.counters["parameter_boxes"] = double(cert.parameter_boxes);
+  state.counters["threads"] = threads;
+}
+
+void BM_CheckCertificate(benchmark::State& state) {
+  const double s = double(state.range(0)) / 1000.0;
+  const int threads = int(state.range(1));
+  const ServoCertificate cert = certify_box(s, threads);
+  const std::string text = certificate_json(cert);
+  CheckOptions opt;
+  opt.threads = threads;
+  CheckResult r;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = check_certificate(text, opt);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  state.counters["width_fraction"] = s;
+  state.counters["certified"] = cert.result.verdict == "certified" ? 1 : 0;
+  state.counters["passed"] = r.ok ? 1 : 0;
+  state.counters["leaves"] = double(r.shell_leaves + r.local_leaves);
+  state.counters["evaluations"] = double(r.evaluations);
+  state.counters["vs_certify"] = seconds / cert.result.stats.seconds_total;
   state.counters["threads"] = threads;
 }
 
@@ -56,6 +88,15 @@ BENCHMARK(BM_CertifyDecoupled)
     ->Args({200, 1})
     ->Args({500, 1})
     ->Args({1000, 1})
+    ->Args({500, 2})
+    ->Args({1000, 2})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+// The checker: s = 0.2 and 0.5 on one thread, s = 0.5 and 1 (the target) on two.
+BENCHMARK(BM_CheckCertificate)
+    ->Args({200, 1})
+    ->Args({500, 1})
     ->Args({500, 2})
     ->Args({1000, 2})
     ->Unit(benchmark::kSecond)

@@ -2,9 +2,9 @@
 //
 // A separate code path from the certifier (certify.cpp, certify_servo.cpp, interval_servo.cpp):
 // other interval arithmetic (MPFI: MPFR bounds with directed rounding, instead of FastInterval
-// over Boost.Interval with the FPU rounding upward), its own tree reader, claims, V enclosure,
-// parameter-only stage assembly and positive-definiteness test. Two enclosures, each sound on its
-// own, a claim holding when either proves it:
+// over Boost.Interval with the FPU rounding upward), its own tree reader, claims, V enclosure and
+// positive-definiteness test. Two enclosures, each sound on its own, a claim holding when either
+// proves it:
 //   - Taylor models over MPFI (the first- and second-order model algebra of interval_taylor.hpp
 //     and interval_taylor2.hpp, instantiated on MpfiInterval): the parameter-only stage as
 //     first-order models in p with a remainder from second-order models on K^m sub-boxes
@@ -13,7 +13,8 @@
 //   - the natural extension intersected with the mean-value form g(z_c) + grad g(Z) (Z - z_c),
 //     grad g by forward-mode autodiff over MPFI intervals.
 // Shared with the certifier: the loop formulas (interval_servo_loop.hpp, the same model code the
-// simulator runs) and the Taylor-model algebra (templated over the interval type).
+// simulator runs), the Taylor-model algebra (templated over the interval type) and the model
+// pieces built on it (interval_servo_models.hpp: the stage over sub-boxes, the slope form of e).
 //
 // What it checks, from the certificate's scenario (rebuilt from scenario_toml), parameter box,
 // candidate (P, x*), levels c > eps, and the two partition trees:

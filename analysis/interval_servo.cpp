@@ -25,6 +25,7 @@
 #include <slvs/sim/scenario_toml.hpp>
 
 #include <slvs/analysis/interval_servo_loop.hpp>
+#include <slvs/analysis/interval_servo_models.hpp>
 
 namespace slvs {
 
@@ -191,75 +192,11 @@ struct ServoIntervalModel::Impl {
     return {s[0], s[1], s[2], s[3], s[4]};
   }
 
-  // Inside a RoundingGuard. Stage A over P as first-order models c + sum_j g_j t_j + r in the
-  // box's parameter symbols t_j = (p_j - m_j) / h_j: c and g_j are the value and the scaled
-  // derivatives at the midpoint (doubles: any affine part will do), and r is the hull over the
-  // K^m sub-boxes of P (K = stage_subdivisions per parameter) of the range of u(p) - c - g . t
-  // on each, u a second-order model over the sub-box. The sub-boxes' remainders, cubic in their
-  // width, are then K^3 times smaller than one model's over P; where one model over P would
-  // lose a pivot, its sub-boxes may not.
+  // Inside a RoundingGuard. Stage A over P (interval_servo_models.hpp: second-order models on
+  // stage_subdivisions^m sub-boxes for the remainder of a first-order model).
   StageA<TM> subdivided_stage(const std::vector<FI>& P) const {
-    const int M = m();
-    std::vector<TM2> whole_symbols;
-    for (int j = 0; j < M; ++j) whole_symbols.push_back(TM2::variable(P[j], j));
-    // The affine part at the midpoint.
-    std::vector<D8> pd;
-    for (int j = 0; j < M; ++j) pd.push_back(D8(whole_symbols[j].c.mid(), kMaxDim, 3 + j));
-    StageA<D8> A0 = stage_a<D8>(c, loop_params<D8>(pd));
-    StageA<TM> out;  // the shape of A0
-    out.s_star.resize(A0.s_star.size());
-    out.L_star.resize(A0.L_star.rows(), 6);
-    out.G.resize(A0.G.rows(), A0.G.cols());
-    for (std::size_t i = 0; i < A0.margins.value.size(); ++i)
-      out.margins.add(TM(0.0), A0.margins.scale[i]);
-    const std::vector<D8*> affine = stage_scalars(A0);
-    const std::vector<TM*> result = stage_scalars(out);
-    for (std::size_t i = 0; i < result.size(); ++i) {
-      TM u;
-      u.c = FI(affine[i]->value());
-      for (int j = 0; j < M; ++j)
-        u.g[3 + j] = FI(affine[i]->derivatives()(3 + j) * whole_symbols[j].g[j].upper());
-      if (!std::isfinite(u.c.lower())) interval_mark_undefined("stage: non-finite midpoint");
-      for (int j = 0; j < M; ++j)
-        if (!std::isfinite(u.g[3 + j].lower()))
-          interval_mark_undefined("stage: non-finite midpoint derivative");
-      u.r = FI(0.0);
-      *result[i] = u;
-    }
-    // The remainder, sub-box by sub-box.
-    const int K = std::max(1, stage_subdivisions);
-    std::vector<std::vector<double>> cuts(M);
-    for (int j = 0; j < M; ++j) {
-      cuts[j].push_back(P[j].lower());
-      for (int i = 1; i < K; ++i)
-        cuts[j].push_back(P[j].lower() + (P[j].upper() - P[j].lower()) * double(i) / K);
-      cuts[j].push_back(P[j].upper());
-    }
-    long count = 1;
-    for (int j = 0; j < M; ++j) count *= K;
-    std::vector<bool> first(result.size(), true);
-    for (long s = 0; s < count; ++s) {
-      std::vector<TM2> sub, t;
-      long rest = s;
-      for (int j = 0; j < M; ++j) {
-        const int i = int(rest % K);
-        rest /= K;
-        sub.push_back(TM2::variable(FI(cuts[j][i], cuts[j][i + 1]), j));
-        // t_j of the whole box as a model over the sub-box.
-        const FI h = whole_symbols[j].g[j];
-        t.push_back(h.upper() > 0.0 ? (sub[j] - TM2(whole_symbols[j].c)) / TM2(h) : TM2(0.0));
-      }
-      StageA<TM2> S = stage_a<TM2>(c, loop_params<TM2>(sub));
-      const std::vector<TM2*> part = stage_scalars(S);
-      for (std::size_t i = 0; i < result.size(); ++i) {
-        TM2 d = *part[i] - TM2(result[i]->c);
-        for (int j = 0; j < M; ++j) d -= TM2(result[i]->g[3 + j]) * t[j];
-        const FI R = d.range();
-        result[i]->r = first[i] ? R : hull(result[i]->r, R);
-        first[i] = false;
-      }
-    }
-    return out;
+    const auto params = [this](const auto& p) { return loop_params(p); };
+    return servo_loop::subdivided_stage<TM, TM2>(c, params, P, stage_subdivisions);
   }
 
   // Inside a RoundingGuard. Stage A over a parameter box P as Taylor models in the parameter
@@ -296,20 +233,6 @@ struct ServoIntervalModel::Impl {
     return it->second;
   }
 };
-
-// Lifts stage A to the autodiff of Taylor models (no x-derivative).
-StageA<ADT> lift(const StageA<TM>& A) {
-  StageA<ADT> out;
-  auto l = [](const TM& v) { return ADT(v); };
-  out.s_star = A.s_star.unaryExpr(l);
-  out.a_star = l(A.a_star);
-  out.L_star = A.L_star.unaryExpr(l);
-  out.G = A.G.unaryExpr(l);
-  out.gain = l(A.gain);
-  for (std::size_t i = 0; i < A.margins.value.size(); ++i)
-    out.margins.add(l(A.margins.value[i]), A.margins.scale[i]);
-  return out;
-}
 
 const TM& tm_of(const TM& v) {
   return v;
@@ -525,23 +448,7 @@ ServoBox ServoIntervalModel::evaluate(const IntervalVector& X, const IntervalVec
     const LoopParams<ADT> lp = im.loop_params(pa);
     const ImagePoints<ADT> meas = measure<ADT>(im.c, xh, lp, nullptr);
     const VecX<ADT> sv = feature_values<ADT>(im.c, meas, ADT(SA.tm.a_star));
-    if (!interval_undefined()) {
-      e_slope.resize(ne);
-      for (int i = 0; i < ne; ++i) {
-        TM acc(0.0);
-        for (int k = 0; k < 3; ++k) {
-          TM d = sv(i).derivatives()(k);
-          FI state_part(0.0);
-          for (int j = 0; j < 3; ++j) {
-            state_part += FI(d.g[j].mag());
-            d.g[j] = FI(0.0);
-          }
-          d.r += FI(-state_part.upper(), state_part.upper());
-          acc += d * (xt(k) - TM(im.c.x_desired(k)));
-        }
-        e_slope[i] = acc;
-      }
-    }
+    if (!interval_undefined()) e_slope = slope_form_at_desired(im.c, sv, xt);
   }
   auto choose = [&](TM& e, int i) {
     if (e_slope.empty()) return;
@@ -572,7 +479,7 @@ ServoBox ServoIntervalModel::evaluate(const IntervalVector& X, const IntervalVec
       for (int i = 0; i < ev.size(); ++i) choose(ev(i).value(), i);
     };
     LoopValue<ADT> v;
-    evaluate_loop<ADT>(im.c, xa, im.loop_params(pa), lift(SA.tm), &tighten, v);
+    evaluate_loop<ADT>(im.c, xa, im.loop_params(pa), lift_stage<ADT>(SA.tm), &tighten, v);
     for (int i = 0; i < 3; ++i) {
       f[i] = v.f(i).value();
       for (int k = 0; k < 3; ++k) Jf[i][k] = v.f(i).derivatives()(k);

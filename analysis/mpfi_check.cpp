@@ -20,6 +20,7 @@
 #endif
 
 #include <slvs/analysis/interval_servo_loop.hpp>
+#include <slvs/analysis/interval_servo_models.hpp>
 #include <slvs/analysis/interval_taylor.hpp>
 #include <slvs/analysis/interval_taylor2.hpp>
 #include <slvs/analysis/mpfi_interval.hpp>
@@ -297,7 +298,7 @@ class TaylorEvaluator {
     std::vector<CheckTM> pt;
     for (int j = 0; j < m; ++j)
       pt.push_back(CheckTM::variable(MI(z.lo(3 + j), z.hi(3 + j)), 3 + j));
-    const std::shared_ptr<const Stage> stage = stage_over(z, pt);
+    const std::shared_ptr<const Stage> stage = stage_over(z);
     if (!stage->defined) return out;
     clear_mpfi_undefined();
     Vec3<CheckTM> xt;
@@ -308,7 +309,7 @@ class TaylorEvaluator {
       Vec3<ADT> xa;
       for (int i = 0; i < 3; ++i) xa(i) = ADT(xt(i), 3, i);
       std::vector<ADT> pa(pt.begin(), pt.end());
-      StageA<ADT> A = lifted(stage->tm);
+      StageA<ADT> A = lift_stage<ADT>(stage->tm);
       LoopValue<ADT> v;
       evaluate_loop<ADT>(M_.c, xa, M_.params(pa), A, nullptr, v);
       for (int i = 0; i < 3; ++i) {
@@ -374,22 +375,7 @@ class TaylorEvaluator {
     const ImagePoints<ADT> spots = measure<ADT>(M_.c, xh, M_.params(pa), nullptr);
     const VecX<ADT> s = feature_values<ADT>(M_.c, spots, ADT(stage.tm.a_star));
     std::vector<CheckTM> out;
-    if (!mpfi_undefined()) {
-      for (int i = 0; i < s.size(); ++i) {
-        CheckTM acc(0.0);
-        for (int k = 0; k < 3; ++k) {
-          CheckTM d = s(i).derivatives().size() > k ? s(i).derivatives()(k) : CheckTM(0.0);
-          MI state_part(0.0);
-          for (int j = 0; j < 3; ++j) {
-            state_part += MI(d.g[j].mag());
-            d.g[j] = MI(0.0);
-          }
-          d.r += MI(-state_part.upper(), state_part.upper());
-          acc += d * (xt(k) - CheckTM(M_.c.x_desired(k)));
-        }
-        out.push_back(acc);
-      }
-    }
+    if (!mpfi_undefined()) out = slope_form_at_desired(M_.c, s, xt);
     if (was_undefined)
       mpfi_undefined_flag = true;
     else
@@ -397,21 +383,8 @@ class TaylorEvaluator {
     return out;
   }
 
-  static StageA<ADT> lifted(const StageA<CheckTM>& A) {
-    StageA<ADT> out;
-    auto lift = [](const CheckTM& v) { return ADT(v); };
-    out.s_star = A.s_star.unaryExpr(lift);
-    out.a_star = lift(A.a_star);
-    out.L_star = A.L_star.unaryExpr(lift);
-    out.G = A.G.unaryExpr(lift);
-    out.gain = lift(A.gain);
-    for (std::size_t i = 0; i < A.margins.value.size(); ++i)
-      out.margins.add(lift(A.margins.value[i]), A.margins.scale[i]);
-    return out;
-  }
-
-  // The stage over the parameter part of z, pt its symbols (cached by the parameter box).
-  std::shared_ptr<const Stage> stage_over(const CBox& z, const std::vector<CheckTM>& pt) {
+  // The stage over the parameter part of z (cached by the parameter box).
+  std::shared_ptr<const Stage> stage_over(const CBox& z) {
     const int m = M_.m;
     std::vector<double> key;
     for (int j = 0; j < m; ++j) key.push_back(z.lo(3 + j)), key.push_back(z.hi(3 + j));
@@ -422,68 +395,21 @@ class TaylorEvaluator {
     }
     auto entry = std::make_shared<Stage>();
     clear_mpfi_undefined();
-    entry->tm = compute_stage(z, pt);
+    entry->tm = compute_stage(z);
     entry->defined = !mpfi_undefined();
     std::lock_guard<std::mutex> lock(mutex_);
     if (cache_.size() > 4096) cache_.clear();
     return cache_.emplace(std::move(key), entry).first->second;
   }
 
-  // u(p) = c + sum_j g_j t_j + r, t_j = (p_j - m_j) / h_j the loop's symbols (m_j = pt[j].c,
-  // h_j = pt[j].g[3 + j]): c, g_j doubles from the value and derivatives at the midpoint (any
-  // affine part is sound, the remainder is computed against it), r the hull over the sub-boxes.
-  StageA<CheckTM> compute_stage(const CBox& z, const std::vector<CheckTM>& pt) const {
-    const int m = M_.m;
-    std::vector<double> mid(m), half(m);
-    for (int j = 0; j < m; ++j) mid[j] = pt[j].c.mid(), half[j] = pt[j].g[3 + j].upper();
-    std::vector<ADM> pm;
-    for (int j = 0; j < m; ++j) pm.push_back(ADM(MI(mid[j]), kMaxDim, 3 + j));
-    StageA<ADM> at_mid = stage_a<ADM>(M_.c, M_.params(pm));
-    StageA<CheckTM> out;
-    out.s_star.resize(at_mid.s_star.size());
-    out.L_star.resize(at_mid.L_star.rows(), 6);
-    out.G.resize(at_mid.G.rows(), at_mid.G.cols());
-    for (std::size_t i = 0; i < at_mid.margins.value.size(); ++i)
-      out.margins.add(CheckTM(0.0), at_mid.margins.scale[i]);
-    const std::vector<ADM*> affine = stage_scalars(at_mid);
-    const std::vector<CheckTM*> result = stage_scalars(out);
-    for (std::size_t i = 0; i < result.size(); ++i) {
-      CheckTM u(affine[i]->value().mid());
-      for (int j = 0; j < m; ++j) {
-        const MI d =
-            affine[i]->derivatives().size() > 3 + j ? affine[i]->derivatives()(3 + j) : MI(0.0);
-        u.g[3 + j] = MI((d * MI(half[j])).mid());
-      }
-      *result[i] = u;
-    }
-    if (mpfi_undefined()) return out;
-    long count = 1;
-    for (int j = 0; j < m; ++j) count *= K_;
-    std::vector<bool> first(result.size(), true);
-    for (long s = 0; s < count; ++s) {
-      std::vector<CheckTM2> sub, t;
-      long rest = s;
-      for (int j = 0; j < m; ++j) {
-        const int i = int(rest % K_);
-        rest /= K_;
-        const double w = z.hi(3 + j) - z.lo(3 + j);
-        const double lo = i == 0 ? z.lo(3 + j) : z.lo(3 + j) + w * double(i) / K_;
-        const double hi = i == K_ - 1 ? z.hi(3 + j) : z.lo(3 + j) + w * double(i + 1) / K_;
-        sub.push_back(CheckTM2::variable(MI(lo, hi), j));
-        t.push_back(half[j] > 0.0 ? (sub[j] - CheckTM2(mid[j])) / CheckTM2(half[j])
-                                  : CheckTM2(0.0));
-      }
-      StageA<CheckTM2> S = stage_a<CheckTM2>(M_.c, M_.params(sub));
-      const std::vector<CheckTM2*> part = stage_scalars(S);
-      for (std::size_t i = 0; i < result.size(); ++i) {
-        CheckTM2 d = *part[i] - CheckTM2(result[i]->c);
-        for (int j = 0; j < m; ++j) d -= CheckTM2(result[i]->g[3 + j]) * t[j];
-        const MI R = d.range();
-        result[i]->r = first[i] ? R : hull(result[i]->r, R);
-        first[i] = false;
-      }
-    }
-    return out;
+  // Second-order models on K^m sub-boxes for the remainder of a first-order model in the
+  // loop's parameter symbols (interval_servo_models.hpp; TaylorModel::variable and
+  // TaylorModel2::variable give the same midpoint and half-width, so the symbols agree).
+  StageA<CheckTM> compute_stage(const CBox& z) const {
+    std::vector<MI> P;
+    for (int j = 0; j < M_.m; ++j) P.push_back(MI(z.lo(3 + j), z.hi(3 + j)));
+    const auto params = [this](const auto& p) { return M_.params(p); };
+    return subdivided_stage<CheckTM, CheckTM2>(M_.c, params, P, K_);
   }
 
   const Model& M_;

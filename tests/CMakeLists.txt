@@ -19,6 +19,6 @@ set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 600)
 
 # Taylor models are used (and so tested) with -frounding-math.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_taylor.cpp PROPERTIES COMPILE_OPTIONS -frounding-math)
-# The same algebra over MPFI (the checker's): MPFI's headers and libraries.
-target_include_directories(test_taylor_mpfi PRIVATE ${SLVS_MPFI_INCLUDE_DIR})
-target_link_libraries(test_taylor_mpfi PRIVATE ${SLVS_MPFI_LIBRARY} ${SLVS_MPFR_LIBRARY} ${SLVS_GMP_LIBRARY})
+# They are also tested over MPFI (the checker's): MPFI's headers and libraries.
+target_include_directories(test_taylor PRIVATE ${SLVS_MPFI_INCLUDE_DIR})
+target_link_libraries(test_taylor PRIVATE ${SLVS_MPFI_LIBRARY} ${SLVS_MPFR_LIBRARY} ${SLVS_GMP_LIBRARY})

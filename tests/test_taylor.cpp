@@ -1,13 +1,16 @@
 // Taylor models (analysis/interval_taylor.hpp, interval_taylor2.hpp): enclosure of sampled
-// values, the order of the remainder, exactness on polynomials, undefined operations. Compiled
-// with -frounding-math (tests/CMakeLists.txt), as their users are.
+// values, the order of the remainder, exactness on polynomials, undefined operations; over
+// FastInterval (the certifier's) and over MPFI (the independent checker's, mpfi_check.cpp).
+// Compiled with -frounding-math (tests/CMakeLists.txt), as their users are.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 #include <slvs/analysis/interval_taylor.hpp>
 #include <slvs/analysis/interval_taylor2.hpp>
+#include <slvs/analysis/mpfi_interval.hpp>
 
 namespace slvs {
 namespace {
@@ -15,16 +18,22 @@ namespace {
 using FI = FastInterval;
 using TM1 = TaylorModel<4>;
 using TM2 = TaylorModel2<4>;
+using MI = MpfiInterval;
+using MTM1 = TaylorModel<4, MI>;
+using MTM2 = TaylorModel2<4, MI>;
 
 double atan_of(double x) {
   return std::atan(x);
 }
-// atan with a rigorous enclosure at the centre (std::atan is within 1 ulp; widened by 4 ulp).
+// atan with a rigorous enclosure at the centre: MPFI's, or std::atan (within 1 ulp) widened by
+// 4 ulp at a point centre.
 template <class T>
 T atan_of(const T& a) {
+  using I = typename T::FI;
+  if constexpr (std::is_same_v<I, MpfiInterval>) return T::atan_with(a, atan(a.c));  // MPFI's
   const double m = a.c.mid();
   const double v = std::atan(m), u = 4.0 * std::abs(v) * 2.3e-16 + 1e-300;
-  return T::atan_with(a, a.c.lower() == a.c.upper() ? FI(v - u, v + u) : FI::whole());
+  return T::atan_with(a, a.c.lower() == a.c.upper() ? I(v - u, v + u) : I::whole());
 }
 
 // A rational function with a square root and an atan, of two variables, zero-free on the boxes
@@ -38,7 +47,7 @@ T test_function(const T& x, const T& y) {
 
 template <class T>
 T symbol(double lo, double hi, int k) {
-  return T::variable(FI(lo, hi), k);
+  return T::variable(typename T::FI(lo, hi), k);
 }
 
 TEST(TaylorModel2, EnclosesEverySampleOnRandomBoxes) {
@@ -105,13 +114,13 @@ TEST(TaylorModel2, ElementaryFunctionsEncloseTheirCubicRest) {
 
 // The remainder of a second-order model is cubic in the box width, a first-order one's
 // quadratic: halving the box divides them by about 8 and 4.
-TEST(TaylorModel2, RemainderIsCubicInTheBoxWidth) {
-  RoundingGuard guard;
+template <class T1, class T2>
+void expect_remainder_orders() {
   double r1_prev = 0, r2_prev = 0;
   for (int i = 0; i < 5; ++i) {
     const double w = 0.2 * std::ldexp(1.0, -i);
-    const TM2 f2 = test_function(symbol<TM2>(-w, w, 0), symbol<TM2>(0.1 - w, 0.1 + w, 1));
-    const TM1 f1 = test_function(symbol<TM1>(-w, w, 0), symbol<TM1>(0.1 - w, 0.1 + w, 1));
+    const T2 f2 = test_function(symbol<T2>(-w, w, 0), symbol<T2>(0.1 - w, 0.1 + w, 1));
+    const T1 f1 = test_function(symbol<T1>(-w, w, 0), symbol<T1>(0.1 - w, 0.1 + w, 1));
     const double r2 = f2.r.mag(), r1 = f1.r.mag();
     if (i > 0) {
       EXPECT_LT(r2 / r2_prev, 0.16) << "w = " << w;  // cubic: 1/8
@@ -122,6 +131,11 @@ TEST(TaylorModel2, RemainderIsCubicInTheBoxWidth) {
   }
   // At w = 0.0125 the second-order remainder is far below the first-order one.
   EXPECT_LT(r2_prev, 0.02 * r1_prev);
+}
+
+TEST(TaylorModel2, RemainderIsCubicInTheBoxWidth) {
+  RoundingGuard guard;
+  expect_remainder_orders<TM1, TM2>();
 }
 
 TEST(TaylorModel2, QuadraticPolynomialsAreExact) {
@@ -151,6 +165,58 @@ TEST(TaylorModel2, UndefinedOperationsAreFlagged) {
   clear_interval_undefined();
   (void)sqrt(x + TM2(1.0));
   EXPECT_FALSE(interval_undefined());
+}
+
+// ---- over MPFI (no RoundingGuard needed: MPFI rounds every bound itself) -----------------
+
+template <class T>
+void expect_encloses_samples(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    const double w = 0.3 * u(rng), cx = 0.3 * (2 * u(rng) - 1) * (1 - w), cy = 0.2 * (u(rng) - 0.5);
+    clear_mpfi_undefined();
+    const T f = test_function(symbol<T>(cx - w, cx + w, 0), symbol<T>(cy - w, cy + w, 2));
+    ASSERT_FALSE(mpfi_undefined()) << "box " << trial;
+    const MI range = f.range();
+    for (int k = 0; k < 40; ++k) {
+      const double x = cx + w * (2 * u(rng) - 1), y = cy + w * (2 * u(rng) - 1);
+      const double v = test_function(x, y);
+      // v is the double evaluation (within 1e-14 of the exact value here).
+      EXPECT_LE(range.lower() - 1e-14, v) << "box " << trial;
+      EXPECT_GE(range.upper() + 1e-14, v) << "box " << trial;
+    }
+  }
+}
+
+TEST(TaylorModelMpfi, FirstOrderEnclosesEverySampleOnRandomBoxes) {
+  expect_encloses_samples<MTM1>(11);
+}
+
+TEST(TaylorModelMpfi, SecondOrderEnclosesEverySampleOnRandomBoxes) {
+  expect_encloses_samples<MTM2>(12);
+}
+
+TEST(TaylorModelMpfi, RemaindersHaveTheirOrder) {
+  expect_remainder_orders<MTM1, MTM2>();
+}
+
+TEST(TaylorModelMpfi, UndefinedOperationsAreFlagged) {
+  const MTM1 x = symbol<MTM1>(-0.5, 1.0, 0);
+  for (int order = 1; order <= 2; ++order) {
+    clear_mpfi_undefined();
+    if (order == 1)
+      (void)reciprocal(x);
+    else
+      (void)reciprocal(symbol<MTM2>(-0.5, 1.0, 0));
+    EXPECT_TRUE(mpfi_undefined()) << "order " << order;
+  }
+  clear_mpfi_undefined();
+  (void)sqrt(x - MTM1(2.0));
+  EXPECT_TRUE(mpfi_undefined());
+  clear_mpfi_undefined();
+  (void)sqrt(x + MTM1(1.0));
+  EXPECT_FALSE(mpfi_undefined());
 }
 
 }  // namespace

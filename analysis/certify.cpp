@@ -1056,13 +1056,19 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       long last = long(local_tree.nodes.size());
       // The growth may use the whole budget for a fixed level (it is then the whole proof),
       // else half of it (the shell's ladder gets the rest). A try is skipped when it would not
-      // end in time (its time predicted from the ratio of the last two tries, 8 at first), and
-      // stopped at the end of that time.
+      // end in time, and stopped at the end of that time. Its time is predicted as
+      // t_last (e / e_last)^k, k measured on the last two tries (clamped to [1, 2]; 1.5 at
+      // first, as the volume of {V <= e} in 3 states), so that the last try, whose factor
+      // c / e_last may be below 4, is not over-predicted (the target: 0.75 s, 8.7 s, then 34 s
+      // for a factor 2.4, k = 1.8 then 1.5). With a fixed level the try at eps = c is never
+      // skipped: it is the proof the level asks for.
       const double growth_budget = opt.level ? opt.budget_seconds : 0.5 * opt.budget_seconds;
-      double last_seconds = 0.0, ratio = 8.0;
+      double last_seconds = 0.0, last_e = good, exponent = 1.5;
       for (double e = std::min(4.0 * good, c); level_set && good < c; e = std::min(4.0 * e, c)) {
         const double start = seconds_since(t0);
-        if (last_seconds > 0.0 && start + ratio * last_seconds > growth_budget) break;
+        const double predicted = last_seconds * std::pow(e / last_e, exponent);
+        const bool final_try = opt.level && e >= c;
+        if (last_seconds > 0.0 && !final_try && start + predicted > growth_budget) break;
         const long allowed = std::min(opt.max_local_boxes, std::max<long>(2000, 32 * last));
         try_deadline = growth_budget;
         const bool proved = local_ok(e, allowed);
@@ -1073,8 +1079,10 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
                        (proved ? " proved" : " not proved") + " in " + std::to_string(seconds) +
                        " s");
         if (!proved) break;  // local_tree and H keep the last success
-        if (last_seconds > 0.0) ratio = std::clamp(seconds / last_seconds, 4.0, 16.0);
+        if (last_seconds > 0.0 && seconds > 0.0)
+          exponent = std::clamp(std::log(seconds / last_seconds) / std::log(e / last_e), 1.0, 2.0);
         last_seconds = seconds;
+        last_e = e;
         good = e;
         last = long(local_tree.nodes.size());
       }

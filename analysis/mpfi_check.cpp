@@ -357,10 +357,9 @@ class TaylorEvaluator {
     bool defined = false;
   };
 
-  // With s* taught, e(x_d; p) = 0 for every p, so e(x; p) = sum_k d_k e(xi; p) (x_k - x_d,k),
-  // xi on the segment [x_d, x] (the same p): the coefficients as models over hull(X, x_d) x P,
-  // their state terms (symbols of the hull, not of X) moved into the remainder, their parameter
-  // terms kept (the loop's symbols). Empty when s* is not taught or the evaluation is undefined.
+  // e in its slope form at the desired plane (slope_form_at_desired, interval_servo_models.hpp),
+  // from the features over hull(X, x_d) x P. Empty when s* is not taught or the evaluation is
+  // undefined; leaves the undefined flag as it found it.
   std::vector<CheckTM> e_slope(const Vec3<CheckTM>& xt, const std::vector<CheckTM>& pt,
                                const Stage& stage) const {
     if (!M_.c.taught) return {};
@@ -553,28 +552,29 @@ struct Checker {
     }
     if (verdict == "decrease") {
       // Proved by the Taylor models, else by the mean-value forms (each sound on its own).
+      const bool outside_eps_or_in_H = quadratic_V(M, b).lower() > eps || in_H(b);
       const Eval t = taylor->evaluate(b, true, false);
-      if (t.defined && t.valid && t.Vdot.upper() < 0.0 && (t.V.lower() > eps || in_H(b))) return "";
+      if (t.defined && t.valid && t.Vdot.upper() < 0.0 && outside_eps_or_in_H) return "";
       const Eval e = evaluate(M, b, true, false);
       if (!t.defined && !e.defined) return "the loop is not defined over the box";
       if (!(t.defined && t.valid) && !(e.defined && e.valid))
         return "a validity margin > 0 not proved";
       if (!(t.defined && t.Vdot.upper() < 0.0) && !(e.defined && e.Vdot.upper() < 0.0))
         return "dV/dt < 0 not proved";
-      if (!(quadratic_V(M, b).lower() > eps) && !in_H(b)) return "V > eps not proved outside H";
+      if (!outside_eps_or_in_H) return "V > eps not proved outside H";
       return "";
     }
     if (verdict == "local") {
       // A piece outside {V <= eps} needs nothing: the local claim is about that set.
       if (quadratic_V(M, b).lower() > eps) return "";
       const Eval t = taylor->evaluate(b, false, true);
-      if (t.defined && t.valid && positive_definite(negated_symmetric_part(t.J))) return "";
+      const bool t_definite = t.defined && positive_definite(negated_symmetric_part(t.J));
+      if (t.valid && t_definite) return "";
       const Eval e = evaluate(M, b, false, true);
       if (!t.defined && !e.defined) return "the loop is not defined over the box";
       if (!(t.defined && t.valid) && !(e.defined && e.valid))
         return "a validity margin > 0 not proved";
-      if (!(t.defined && positive_definite(negated_symmetric_part(t.J))) &&
-          !(e.defined && positive_definite(negated_symmetric_part(e.J))))
+      if (!t_definite && !(e.defined && positive_definite(negated_symmetric_part(e.J))))
         return "sym(P J) negative definite not proved";
       return "";
     }

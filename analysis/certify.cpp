@@ -935,6 +935,33 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     }
   }
 
+  // Directed rounding, on every thread that will compute, before anything is proved.
+  {
+    std::vector<std::string> failures(workers.size());
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(int(workers.size())) schedule(static, 1)
+#endif
+    for (int k = 0; k < int(workers.size()); ++k) failures[k] = directed_rounding_self_test();
+    for (const std::string& f : failures)
+      if (!f.empty()) {
+        res.verdict = "failed";
+        res.detail = "rounding: " + f + "; nothing was certified";
+        return res;
+      }
+  }
+  // The budget: seconds, or with a work budget the boxes evaluated (deterministic).
+  const bool by_work = opt.work_budget > 0;
+  const double budget_total = by_work ? double(opt.work_budget) : opt.budget_seconds;
+  const std::string budget_name = by_work ? "work budget" : "time budget";
+  long shell_work_before = 0;  // shell boxes of the rungs already run
+  const auto work_used = [&] {
+    return res.stats.local_boxes + shell_work_before + res.stats.shell_boxes;
+  };
+  const auto cost_now = [&]() -> double {
+    return by_work ? double(work_used()) : seconds_since(t0);
+  };
+  res.stats.work_budget = opt.work_budget;
+
   // 1. Falsification.
   std::optional<Counterexample> dec, val;
   {
@@ -952,6 +979,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     res.verdict = std::move(verdict);
     res.detail = std::move(detail);
     res.stats.seconds_total = seconds_since(t0);
+    res.stats.work = work_used();
     return res;
   };
 
@@ -994,16 +1022,17 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   bool local_timed_out = false;  // the time budget ended inside the local check
   double try_deadline = kInf;    // a try of the eps growth ends here (seconds since t0)
   const std::function<bool()> out_of_time = [&] {
-    const double t = seconds_since(t0);
-    local_timed_out = local_timed_out || t > opt.budget_seconds;
+    const double t = cost_now();
+    local_timed_out = local_timed_out || t > budget_total;
     return local_timed_out || t > try_deadline;
   };
   // The parameter cells, at the top of both partitions.
   const auto t_cells = Clock::now();
   if (opt.progress && m > 0 && opt.parameter_probes > 0)
     opt.progress("partition of the parameters");
-  const Tree cells = partition_parameters(workers, B, P, c, opt,
-                                          [&] { return seconds_since(t0) > opt.budget_seconds; });
+  // (bounded by max_parameter_cells; with a work budget never cut, so that it is deterministic)
+  const Tree cells = partition_parameters(
+      workers, B, P, c, opt, [&] { return !by_work && seconds_since(t0) > opt.budget_seconds; });
   res.stats.parameter_cells = long(cells.nodes.size() + 1) / 2;
   res.stats.seconds_parameter_partition = seconds_since(t_cells);
   if (opt.progress && m > 0 && opt.parameter_probes > 0)
@@ -1015,7 +1044,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   // 0.65 s without). The shell may still split the parameters where its hints say so (at
   // +-5 %, +-5 px in 40 s it reached c = 0.0058 that way, and did not certify 0.0029 without).
   const int split_dims = opt.split_parameters_in_cells ? -1 : n;
-  const std::string local_budget_ended = "the time budget ended in the local stability check";
+  const std::string local_budget_ended =
+      "the " + budget_name + " ended in the local stability check";
   const bool level_set = problem.lyapunov_is_local_quadratic();
   auto local_ok = [&](double e, long budget) -> bool {
     const Box h = problem.inner_box(e);
@@ -1062,10 +1092,11 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
       // c / e_last may be below 4, is not over-predicted (the target: 0.75 s, 8.7 s, then 34 s
       // for a factor 2.4, k = 1.8 then 1.5). With a fixed level the try at eps = c is never
       // skipped: it is the proof the level asks for.
-      const double growth_budget = opt.level ? opt.budget_seconds : 0.5 * opt.budget_seconds;
+      // (Time, or work with a work budget: cost_now.)
+      const double growth_budget = opt.level ? budget_total : 0.5 * budget_total;
       double last_seconds = 0.0, last_e = good, exponent = 1.5;
       for (double e = std::min(4.0 * good, c); level_set && good < c; e = std::min(4.0 * e, c)) {
-        const double start = seconds_since(t0);
+        const double start = cost_now();
         const double predicted = last_seconds * std::pow(e / last_e, exponent);
         const bool final_try = opt.level && e >= c;
         if (last_seconds > 0.0 && !final_try && start + predicted > growth_budget) break;
@@ -1073,11 +1104,11 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
         try_deadline = growth_budget;
         const bool proved = local_ok(e, allowed);
         try_deadline = kInf;
-        const double seconds = seconds_since(t0) - start;
+        const double seconds = cost_now() - start;
         if (opt.progress)
           opt.progress("local check: eps = " + std::to_string(e) +
                        (proved ? " proved" : " not proved") + " in " + std::to_string(seconds) +
-                       " s");
+                       (by_work ? " boxes" : " s"));
         if (!proved) break;  // local_tree and H keep the last success
         if (last_seconds > 0.0 && seconds > 0.0)
           exponent = std::clamp(std::log(seconds / last_seconds) / std::log(e / last_e), 1.0, 2.0);
@@ -1121,6 +1152,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   // (any failure refuses it) or lowered by cuts.
   auto branch_and_bound = [&](double c_run, bool fixed) -> CertifyResult {
     double c = c_run;
+    shell_work_before += res.stats.shell_boxes;
     res.stats.shell_boxes = res.stats.leaves = res.stats.outside = res.stats.inner = 0;
     res.stats.decrease = res.stats.level_cuts = 0;
     res.stats.max_depth = 0;
@@ -1178,7 +1210,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     std::vector<int> ids;
     std::vector<Evaluated> evaluated;
     while (!queue.empty() && refusal.empty()) {
-      if ((seconds_since(t0) > opt.budget_seconds && !local_covers) ||
+      if ((cost_now() > budget_total && !local_covers) ||
           long(tree.nodes.size()) + 2 * batch > opt.max_boxes) {
         timed_out = true;
         break;
@@ -1187,8 +1219,10 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
         last_report = seconds_since(t0);
         opt.progress("c = " + std::to_string(c) + ": " + std::to_string(res.stats.shell_boxes) +
                      " shell boxes, " + std::to_string(queue.size()) + " pending, " +
-                     std::to_string(int(last_report)) + " s of " +
-                     std::to_string(int(opt.budget_seconds)) + " s");
+                     std::to_string(int(last_report)) + " s" +
+                     (by_work ? ", " + std::to_string(work_used()) + " of " +
+                                    std::to_string(opt.work_budget) + " boxes"
+                              : " of " + std::to_string(int(opt.budget_seconds)) + " s"));
       }
       ids.clear();
       while (!queue.empty() && int(ids.size()) < batch) {
@@ -1285,7 +1319,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     if (timed_out) {
       if (fixed) {
         res.level = c;
-        return finish("refused", "the time budget ended before the level was proved");
+        return finish("refused", "the " + budget_name + " ended before the level was proved");
       }
       // Pending boxes become outside leaves under the smallest of their V bounds.
       while (!queue.empty()) {
@@ -1328,7 +1362,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     }
     res.stats.local = res.local.count(BoxVerdict::kLocal);
     return finish("certified",
-                  timed_out ? "time budget reached: level lowered to the pending boxes" : "");
+                  timed_out ? budget_name + " reached: level lowered to the pending boxes" : "");
   };
 
   if (opt.level || !opt.ladder) return branch_and_bound(c, opt.level.has_value());
@@ -1344,7 +1378,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   for (double f : {0.1, 0.2, 0.3, 0.45, 0.6, 0.75, 0.9}) {
     const double ck = f * c;
     if (!(ck > eps) || !(V_H < ck)) continue;
-    if (seconds_since(t0) > opt.budget_seconds) break;
+    if (cost_now() > budget_total) break;
     CertifyResult r = branch_and_bound(ck, true);
     if (r.verdict != "certified") {
       stop = "the level " + std::to_string(ck) + " was refused: " + r.detail;
@@ -1353,7 +1387,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
     best = std::move(r);
     have = true;
   }
-  if (stop.empty() && seconds_since(t0) < opt.budget_seconds) {
+  if (stop.empty() && cost_now() < budget_total) {
     CertifyResult r = branch_and_bound(c, false);
     if (r.verdict == "certified" && (!have || r.level > best.level)) {
       best = std::move(r);
@@ -1369,6 +1403,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   best.detail = "the largest certified level of a ladder" + (stop.empty() ? "" : "; " + stop);
   best.counterexamples = res.counterexamples;
   best.stats.seconds_total = seconds_since(t0);
+  best.stats.work = work_used();
   return best;
 }
 

@@ -160,6 +160,11 @@ struct CertifyOptions {
   std::optional<double> level;  // certify this c (refused if anything fails); else the largest
   std::optional<double> eps;    // inner level; else the largest that (b) accepts
   double budget_seconds = 60.0;
+  // > 0: a work budget instead of the time budget (which is then ignored): the boxes the local
+  // check and the branch and bound may evaluate, summed over every phase and rung. The result,
+  // and so the certificate, then depends only on the inputs (the same at any thread count, on
+  // any machine); the eps growth predicts each try's work instead of its time.
+  long work_budget = 0;
   double level_margin = 1e-2;        // start this far (relatively) below the falsification bound
   double min_relative_width = 1e-6;  // boxes are not split below this fraction of the root
   long max_boxes = 20'000'000;
@@ -215,7 +220,9 @@ struct CertifyStats {
   double seconds_total = 0.0;
   long parameter_cells = 1;  // leaves of the parameter partition
   double seconds_parameter_partition = 0.0;
-  bool timed_out = false;
+  bool timed_out = false;  // the budget (time or work) ended a phase
+  long work = 0;           // local and shell boxes evaluated, every phase and rung
+  long work_budget = 0;    // CertifyOptions::work_budget (0: a time budget)
   int max_depth = 0;
   int threads = 1, batch = 1;  // of the branch and bound
 };

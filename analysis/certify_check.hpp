@@ -1,35 +1,25 @@
-// Independent re-verification of a servo certificate (certificate.json, docs/certify.md).
+// Independent re-verification of a certificate (certificate.json, docs/certify.md section 7).
 //
-// A separate code path from the certifier (certify.cpp, certify_servo.cpp, interval_servo.cpp):
-// other interval arithmetic (MPFI: MPFR bounds with directed rounding, instead of FastInterval
-// over Boost.Interval with the FPU rounding upward), its own tree reader, claims, V enclosure and
-// positive-definiteness test. Two enclosures, each sound on its own, a claim holding when either
-// proves it:
-//   - Taylor models over MPFI (the first- and second-order model algebra of interval_taylor.hpp
-//     and interval_taylor2.hpp, instantiated on MpfiInterval): the parameter-only stage as
-//     first-order models in p with a remainder from second-order models on K^m sub-boxes
-//     (cached per parameter box), the loop as first-order models in (x, p), d/dx by autodiff
-//     over them;
-//   - the natural extension intersected with the mean-value form g(z_c) + grad g(Z) (Z - z_c),
-//     grad g by forward-mode autodiff over MPFI intervals.
-// Shared with the certifier: the loop formulas (interval_servo_loop.hpp, the same model code the
-// simulator runs), the Taylor-model algebra (templated over the interval type) and the model
-// pieces built on it (interval_servo_models.hpp: the stage over sub-boxes, the slope form of e).
+// Two kinds of system: "servo_planar" (the reduced planar servo loop, rebuilt from the
+// certificate's scenario_toml) and "polynomial" (a polynomial vector field written in the
+// certificate). A separate code path from the certifier (certify.cpp, certify_servo.cpp,
+// interval_servo.cpp): other interval arithmetic (MPFI: MPFR bounds with directed rounding,
+// instead of FastInterval over Boost.Interval with the FPU rounding upward), its own certificate
+// reader, verdict enums, claims, V enclosure and positive-definiteness test
+// (mpfi_check_common.hpp), and its own list of the systems the proof covers. Shared with the
+// certifier (docs/certify.md section 7 lists it): the servo loop's formulas
+// (interval_servo_loop.hpp, the model code) and the Taylor-model algebra; both are tested against
+// oracles of their own, and every leaf is also sampled by the full-pose simulator in double
+// precision: a rate outside the leaf's enclosure rejects the certificate.
 //
-// What it checks, from the certificate's scenario (rebuilt from scenario_toml), parameter box,
-// candidate (P, x*), levels c > eps, and the two partition trees:
-//   - each tree, read in preorder, tiles its root; the listed boxes equal the tree's leaves;
-//   - the shell root's parameter part is the parameter box; the local root's too, and its state
-//     part H lies inside the shell root's state part; V's centre is x_d;
-//   - every shell leaf: outside (V > c), inner (its states in H, and V < eps unless eps >= c),
-//     decrease (dV/dt < 0, every validity margin > 0, and V > eps or its states in H); a leaf
-//     touching the state boundary of the root is outside;
-//   - every local leaf: local (the loop valid and -(P J + J' P)/2 positive definite, J = df/dx)
-//     or outside (V > eps): the local claim is about {V <= eps}, convex and holding x_d;
-//   - the equilibrium: with s* taught, x_d (the desired plane) lies in H (e(x_d; p) = 0 for all p
-//     by construction); certificates with s* from the model are refused (not supported).
-// A leaf that fails is bisected (widest relative dimension) up to max_depth levels; it passes
-// when all its pieces do (sound: the claims are pointwise). The quadratic candidate only.
+// What a passed check proves (the quadratic candidate V = (x - x*)' P (x - x*), levels c, eps):
+// for every parameter p of the box, every state x of the shell root with V(x) <= c stays in
+// {V <= c}, keeps every validity margin > 0 (servo: every spot in front of the camera, not
+// grazing, inside the image) and converges to x* = the system's equilibrium, for the system the
+// certificate names (servo: the reduced continuous planar loop of that scenario). It proves
+// nothing about distortion, saturation, adaptive gains, other surfaces, discrete time or any
+// system the checker refuses (servo_refusal, mpfi_check_servo.cpp), nor about starts outside
+// {V <= c}.
 #pragma once
 
 #include <string>
@@ -48,6 +38,13 @@ struct CheckOptions {
   bool progress = false;               // lines on stderr
   int max_failures = 10;               // failures listed
   bool stop_at_first_failure = false;  // skip the remaining leaves after a failure
+  // Points of each leaf (its centre, then pseudo-random ones from the leaf's index) at which the
+  // system's double-precision oracle must fall inside the leaf's enclosures.
+  int samples_per_leaf = 2;
+  // For tests of the checker only: each switches one of its tests off (then accepted as if
+  // proved), so that the negative suite can show it would fail without it. Never set in the CLI.
+  bool skip_decrease_test = false;      // dV/dt < 0 on decrease leaves
+  bool skip_definiteness_test = false;  // -(P J + J' P)/2 positive definite on local leaves
 };
 
 struct CheckResult {
@@ -56,6 +53,8 @@ struct CheckResult {
   long failed = 0;                    // leaves (or conditions) that failed
   long shell_leaves = 0, local_leaves = 0;
   long evaluations = 0;  // boxes evaluated, pieces included
+  long samples = 0;      // oracle points compared with the enclosures
+  std::string system;    // "servo_planar" or "polynomial"
   double seconds = 0.0;
 };
 

@@ -11,6 +11,7 @@
 #include <limits>
 #include <random>
 
+#include <slvs/analysis/certify_json.hpp>
 #include <slvs/analysis/equilibrium.hpp>
 #include <slvs/analysis/lyapunov.hpp>
 #include <slvs/sim/scenario_toml.hpp>
@@ -421,34 +422,8 @@ ServoCertificate certify_servo(const Scenario& scenario,
 
 namespace {
 
-json vec(const Eigen::VectorXd& v) {
-  json a = json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
-json mat(const Eigen::MatrixXd& M) {
-  json a = json::array();
-  for (int i = 0; i < M.rows(); ++i) a.push_back(vec(M.row(i).transpose()));
-  return a;
-}
-
-json box_json(const Box& b) {
-  return {{"lower", vec(b.lo)}, {"upper", vec(b.hi)}};
-}
-
-json tree_json(const PartitionTree& t) {
-  json nodes = json::array(), boxes = json::array();
-  for (const auto& n : t.preorder) {
-    if (n.split_dim >= 0)
-      nodes.push_back(json::array({n.split_dim, n.split_value}));
-    else
-      nodes.push_back(to_string(n.verdict));
-  }
-  for (const auto& leaf : t.leaves())
-    boxes.push_back(json::array({to_string(leaf.verdict), vec(leaf.box.lo), vec(leaf.box.hi)}));
-  return {{"root", box_json(t.root)}, {"tree", nodes}, {"boxes", boxes}};
-}
+using certificate_parts::mat;
+using certificate_parts::vec;
 
 json lasers_json(const LaserSensor<double>& s) {
   json a = json::array();
@@ -510,6 +485,7 @@ std::string certificate_json(const ServoCertificate& cert) {
   const CertifyResult& r = cert.result;
 
   json system;
+  system["kind"] = "servo_planar";
   system["camera"] = {{"fx", sys.model_camera.fx},       {"fy", sys.model_camera.fy},
                       {"u0", sys.model_camera.u0},       {"v0", sys.model_camera.v0},
                       {"width", sys.model_camera.width}, {"height", sys.model_camera.height}};
@@ -536,15 +512,8 @@ std::string certificate_json(const ServoCertificate& cert) {
     params.push_back(
         {{"key", servo_parameter_key(p.parameter)}, {"lower", p.lower}, {"upper", p.upper}});
 
-  json cex = json::array();
-  for (const auto& c : r.counterexamples)
-    cex.push_back(
-        {{"kind", c.kind}, {"z", vec(c.z)}, {"V", c.V}, {"Vdot", c.Vdot}, {"margin", c.margin}});
-
   json out;
-  out["format"] = "slvs-certificate-1";
-  out["verdict"] = r.verdict;
-  out["detail"] = r.detail;
+  certificate_parts::put_head(out, r);
   out["claim"] = certificate_claim(cert);
   out["scenario_toml"] = cert.scenario_toml;
   out["parameters"] = params;
@@ -557,36 +526,7 @@ std::string certificate_json(const ServoCertificate& cert) {
                       {"P_method", cert.P_method},
                       {"decay_rate", cert.decay_rate},
                       {"improve_volume_gain", cert.improve_gain}};
-  out["level"] = r.level;
-  out["eps"] = r.eps;
-  out["initial_level"] = r.initial_level;
-  out["falsification_bound"] =
-      std::isfinite(r.falsification_bound) ? json(r.falsification_bound) : json(nullptr);
-  out["counterexamples"] = cex;
-  out["equilibrium"] = {
-      {"method", r.equilibrium.method},
-      {"detail", r.equilibrium.detail},
-      {"box", r.equilibrium.box.dim() ? box_json(r.equilibrium.box) : json(nullptr)}};
-  out["shell"] = r.shell.preorder.empty() ? json(nullptr) : tree_json(r.shell);
-  out["local"] = r.local.preorder.empty() ? json(nullptr) : tree_json(r.local);
-  out["stats"] = {{"shell_boxes_evaluated", r.stats.shell_boxes},
-                  {"local_boxes_evaluated", r.stats.local_boxes},
-                  {"leaves", r.stats.leaves},
-                  {"outside", r.stats.outside},
-                  {"inner", r.stats.inner},
-                  {"decrease", r.stats.decrease},
-                  {"local", r.stats.local},
-                  {"parameter_cells", r.stats.parameter_cells},
-                  {"seconds_parameter_partition", r.stats.seconds_parameter_partition},
-                  {"level_cuts", r.stats.level_cuts},
-                  {"max_depth", r.stats.max_depth},
-                  {"timed_out", r.stats.timed_out},
-                  {"threads", r.stats.threads},
-                  {"batch", r.stats.batch},
-                  {"seconds_falsification", r.stats.seconds_falsification},
-                  {"seconds_local", r.stats.seconds_local},
-                  {"seconds_branch_and_bound", r.stats.seconds_branch_and_bound},
-                  {"seconds_total", cert.seconds}};
+  certificate_parts::put_result(out, r);
   return out.dump(1) + "\n";
 }
 

@@ -19,6 +19,23 @@ void interval_mark_undefined(const char* why) {
   if (debug) std::fprintf(stderr, "interval undefined: %s\n", why);
 }
 
+std::string directed_rounding_self_test() {
+  volatile double one = 1.0, three = 3.0;  // not constants the compiler could fold
+  {
+    RoundingGuard guard;
+    const FastInterval third = FastInterval(one) / FastInterval(three);
+    if (!(third.lower() < third.upper()))
+      return "FastInterval: 1/3 is not enclosed strictly (upward rounding not honoured)";
+    const FastInterval back = third * FastInterval(three);
+    if (!(back.lower() < 1.0 && back.upper() > 1.0))
+      return "FastInterval: (1/3) * 3 does not enclose 1 strictly (upward rounding not honoured)";
+  }
+  const Interval third = Interval(one) / Interval(three);
+  if (!(third.lower() < third.upper()))
+    return "Interval: 1/3 is not enclosed strictly (directed rounding not honoured)";
+  return "";
+}
+
 namespace {
 
 template <class Op>

@@ -20,11 +20,17 @@
 // silently narrows.
 #pragma once
 
+#ifdef __FAST_MATH__
+#error \
+    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
+#endif
+
 #include <Eigen/Core>
 #include <boost/numeric/interval.hpp>
 #include <cfenv>
 #include <iosfwd>
 #include <slvs/analysis/interval_num_traits.hpp>
+#include <string>
 
 namespace slvs {
 
@@ -51,6 +57,13 @@ inline void clear_interval_undefined() {
 
 // Sets the rounding mode upward for its scope (what FastInterval assumes) and restores the
 // previous mode. Nests; cheap when the mode is already upward.
+// Before any proof, on the thread that will compute: inside a RoundingGuard, 1/3 in
+// FastInterval (the certifier's arithmetic) must be a strict enclosure, and (1/3) * 3 an
+// enclosure of 1 that is not a point; the same through Interval. Both fail if the rounding mode
+// is not honoured (a thread that ignores fesetround, or bounds folded in round-to-nearest).
+// Returns "" or why not.
+std::string directed_rounding_self_test();
+
 class RoundingGuard {
  public:
   RoundingGuard() : saved_(std::fegetround()) {

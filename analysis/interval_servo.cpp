@@ -250,10 +250,14 @@ ServoIntervalModel::ServoIntervalModel(const Scenario& scenario,
     throw ServoError(std::string(cam.k1 != 0.0 ? "camera.k1" : "camera.k2") +
                      ": certification needs an undistorted camera (k1 = k2 = 0)");
   const ControllerConfig& ctl = scenario.controller;
-  if (ctl.gain_at_zero > 0 && ctl.gain_at_zero != ctl.gain)
+  if (ctl.gain_at_zero != 0.0)
     throw ServoError(
         "controller.gain_at_zero: an adaptive gain (an exponential) is not supported by the "
         "certifier; set gain_at_zero = 0");
+  if (scenario.simulation.mode != SimulationMode::kContinuous)
+    throw ServoError(
+        "simulation.mode: certification is about the continuous loop; discrete time is not "
+        "supported");
   if (ctl.max_linear_speed > 0)
     throw ServoError(
         "controller.max_linear_speed: speed saturation is not supported by the certifier");

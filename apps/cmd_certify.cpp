@@ -17,6 +17,8 @@
 #include <sstream>
 
 #include <slvs/analysis/certify_check.hpp>
+#include <slvs/analysis/certify_json.hpp>
+#include <slvs/analysis/certify_polynomial.hpp>
 #include <slvs/analysis/certify_servo.hpp>
 #include <slvs/analysis/plot_script.hpp>
 #include <slvs/analysis/point_runner.hpp>
@@ -40,6 +42,7 @@ struct CertifyCli {
   std::vector<std::string> overrides;
   std::string lyapunov = "quadratic";
   double budget = 60.0;
+  long max_boxes = 0;
   double level = 0.0;
   int threads = 0;
   std::string out;
@@ -49,7 +52,27 @@ struct CertifyCli {
   bool quiet = false;
   CLI::Option* out_option = nullptr;
   CLI::Option* level_option = nullptr;
+  CLI::Option* budget_option = nullptr;
 };
+
+// The budget options shared by certify and certify-field: --max-boxes (work, reproducible) or
+// --budget (seconds).
+void apply_budget(double budget, long max_boxes, CertifyOptions& o) {
+  if (!(budget > 0.0) || !std::isfinite(budget))
+    throw AnalysisError("--budget: must be a positive number of seconds");
+  if (max_boxes < 0) throw AnalysisError("--max-boxes: must be > 0");
+  o.budget_seconds = budget;
+  o.work_budget = max_boxes;
+}
+
+std::string budget_text(const CertifyOptions& o) {
+  return o.work_budget > 0 ? std::to_string(o.work_budget) + " boxes"
+                           : std::to_string(o.budget_seconds) + " s";
+}
+
+std::string run_json(const CertifyResult& r, double seconds) {
+  return certificate_parts::run_record(r, seconds).dump(1) + "\n";
+}
 
 // Starts on two slices through x* (alpha-beta at gamma*, alpha-gamma at beta*), simulated with
 // the planar plant at the centre of the parameter box.
@@ -114,8 +137,6 @@ int run(const CertifyCli& cli) {
   }
   if (cli.lyapunov != "quadratic" && cli.lyapunov != "error")
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
-  if (!(cli.budget > 0.0) || !std::isfinite(cli.budget))
-    throw AnalysisError("--budget: must be a positive number of seconds");
   if (cli.level_option->count() > 0 && !(cli.level > 0.0))
     throw AnalysisError("--level: must be > 0");
   const std::string out =
@@ -125,7 +146,7 @@ int run(const CertifyCli& cli) {
   ServoCertifyOptions options;
   options.kind = cli.lyapunov == "error" ? CandidateKind::kError : CandidateKind::kQuadratic;
   options.improve = cli.improve;
-  options.certify.budget_seconds = cli.budget;
+  apply_budget(cli.budget, cli.max_boxes, options.certify);
   if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
   options.certify.threads = cli.threads;
   if (!cli.quiet)
@@ -134,14 +155,16 @@ int run(const CertifyCli& cli) {
     };
   if (cli.level_option->count() > 0) options.certify.level = cli.level;
   if (!cli.quiet)
-    std::cerr << "certify: falsification, then branch and bound (budget " << cli.budget << " s)\n";
+    std::cerr << "certify: falsification, then branch and bound (budget "
+              << budget_text(options.certify) << ")\n";
   const ServoCertificate cert = certify_servo(base, ranges, options);
   const CertifyResult& r = cert.result;
 
   const std::string certificate = certificate_json(cert);
-  std::vector<std::string> files{"certificate.json", "scenario.toml"};
+  std::vector<std::string> files{"certificate.json", "run.json", "scenario.toml"};
   StagedDirectory staged(out);
   write_file_atomic(staged.file("certificate.json"), certificate);
+  write_file_atomic(staged.file("run.json"), run_json(r, cert.seconds));
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
   if (!cli.no_plot) {
     write_file_atomic(staged.file("basin_slices.csv"),
@@ -198,8 +221,9 @@ int run_check(const CheckCli& cli) {
   o.stop_at_first_failure = cli.first_failure;
   const CheckResult r = check_certificate(text, o);
   std::cout << "check-certificate '" << cli.file << "': " << (r.ok ? "passed" : "FAILED") << " ("
-            << r.shell_leaves << " shell leaves, " << r.local_leaves << " local leaves, "
-            << r.evaluations << " boxes evaluated, " << r.seconds << " s)\n";
+            << (r.system.empty() ? "" : r.system + ", ") << r.shell_leaves << " shell leaves, "
+            << r.local_leaves << " local leaves, " << r.evaluations << " boxes evaluated, "
+            << r.samples << " samples, " << r.seconds << " s)\n";
   for (const std::string& f : r.failures) std::cout << "  failure: " << f << "\n";
   if (r.failed > long(r.failures.size()))
     std::cout << "  ... " << r.failed - long(r.failures.size()) << " more failures\n";
@@ -224,8 +248,14 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
   sub->add_option("--lyapunov", cli->lyapunov,
                   "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
       ->type_name("quadratic|error");
-  sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
-      ->type_name("SECONDS");
+  cli->budget_option =
+      sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
+          ->type_name("SECONDS");
+  sub->add_option("--max-boxes", cli->max_boxes,
+                  "Work budget: boxes evaluated in all (instead of --budget); the certificate "
+                  "then depends only on the inputs")
+      ->type_name("N")
+      ->excludes(cli->budget_option);
   cli->level_option =
       sub->add_option("--level", cli->level,
                       "Certify this level c (refused if anything fails) instead of the largest")
@@ -245,6 +275,118 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
   sub->add_flag("--no-plot", cli->no_plot, "No basin slices and no certificate.png");
   sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
   return RegisteredCommand{sub, [cli] { return run(*cli); }};
+});
+
+// slvs certify-field: a polynomial vector field (certify_polynomial.hpp) from a JSON file
+//   {"system": {"kind": "polynomial", "states": n, "field": [...]},
+//    "candidate": {"P": [[...]], "center": [...]}, "search": {"lower": [...], "upper": [...]}}
+// certified like the servo; writes DIR/certificate.json and run.json.
+struct FieldCli {
+  std::string file;
+  double budget = 60.0;
+  long max_boxes = 0;
+  double level = 0.0;
+  double eps = 0.0;
+  int threads = 0;
+  std::string out;
+  bool quiet = false;
+  CLI::Option* level_option = nullptr;
+  CLI::Option* eps_option = nullptr;
+};
+
+int run_field(const FieldCli& cli) {
+  nlohmann::json spec;
+  try {
+    spec = nlohmann::json::parse(read_text_file(cli.file));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw AnalysisError(cli.file + ": not JSON: " + e.what());
+  }
+  PolynomialField field;
+  Eigen::MatrixXd P;
+  Eigen::VectorXd center, lo, hi;
+  try {
+    if (!spec.is_object() || !spec.contains("system")) throw std::runtime_error("system: missing");
+    field = polynomial_field_from_json(spec["system"]);
+    const int n = field.states;
+    auto vector = [&](const nlohmann::json& j, const std::string& name) {
+      if (!j.is_array() || int(j.size()) != n)
+        throw std::runtime_error(name + ": expected " + std::to_string(n) + " numbers");
+      Eigen::VectorXd v(n);
+      for (int i = 0; i < n; ++i) {
+        if (!j[i].is_number() || !std::isfinite(j[i].get<double>()))
+          throw std::runtime_error(name + ": expected finite numbers");
+        v(i) = j[i].get<double>();
+      }
+      return v;
+    };
+    const nlohmann::json& cand = spec.value("candidate", nlohmann::json::object());
+    const nlohmann::json& rows = cand.value("P", nlohmann::json::array());
+    if (!rows.is_array() || int(rows.size()) != n)
+      throw std::runtime_error("candidate.P: expected " + std::to_string(n) + " rows");
+    P.resize(n, n);
+    for (int i = 0; i < n; ++i) P.row(i) = vector(rows[i], "candidate.P").transpose();
+    center = vector(cand.value("center", nlohmann::json()), "candidate.center");
+    const nlohmann::json& search = spec.value("search", nlohmann::json::object());
+    lo = vector(search.value("lower", nlohmann::json()), "search.lower");
+    hi = vector(search.value("upper", nlohmann::json()), "search.upper");
+    if (!(lo.array() < hi.array()).all()) throw std::runtime_error("search: lower not below upper");
+  } catch (const std::runtime_error& e) {
+    throw AnalysisError(cli.file + ": " + e.what());
+  }
+  CertifyOptions o;
+  apply_budget(cli.budget, cli.max_boxes, o);
+  if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
+  o.threads = cli.threads;
+  o.level_margin = 1e-3;
+  if (cli.level_option->count() > 0) {
+    if (!(cli.level > 0.0)) throw AnalysisError("--level: must be > 0");
+    o.level = cli.level;
+  }
+  if (cli.eps_option->count() > 0) {
+    if (!(cli.eps > 0.0)) throw AnalysisError("--eps: must be > 0");
+    o.eps = cli.eps;
+  }
+  if (!cli.quiet)
+    o.progress = [](const std::string& line) { std::cerr << "certify-field: " << line << "\n"; };
+  const std::string out = cli.out.empty() ? "results/field-certify" : cli.out;
+  { StagedDirectory probe(out); }
+  const PolynomialCertificate cert = certify_polynomial(field, Box(lo, hi), P, center, o);
+  StagedDirectory staged(out);
+  write_file_atomic(staged.file("certificate.json"), polynomial_certificate_json(cert));
+  write_file_atomic(staged.file("run.json"), run_json(cert.result, cert.seconds));
+  staged.commit();
+  const CertifyResult& r = cert.result;
+  std::cout << "certify-field '" << cli.file << "': " << r.verdict;
+  if (!r.detail.empty()) std::cout << " (" << r.detail << ")";
+  std::cout << "\n  level c:     " << r.level << "  (eps " << r.eps
+            << ")\n  leaves:      " << r.stats.leaves << " shell, " << r.stats.local
+            << " local\n  outputs:     " << out << "/ (certificate.json, run.json)" << std::endl;
+  return r.verdict == "certified" ? 0 : 1;
+}
+
+const CommandRegistration kCertifyField("certify-field", [](CLI::App& app) {
+  auto cli = std::make_shared<FieldCli>();
+  CLI::App* sub = app.add_subcommand(
+      "certify-field",
+      "Prove a region of attraction {V <= c} of a polynomial vector field (JSON file); writes "
+      "certificate.json and run.json");
+  sub->add_option("--field", cli->file, "Field, candidate and search box (JSON)")
+      ->type_name("FILE")
+      ->required();
+  auto* budget = sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
+                     ->type_name("SECONDS");
+  sub->add_option("--max-boxes", cli->max_boxes, "Work budget: boxes evaluated in all")
+      ->type_name("N")
+      ->excludes(budget);
+  cli->level_option =
+      sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
+  cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
+  sub->add_option("--threads", cli->threads, "Threads (default 0: all cores)")->type_name("T");
+  sub->add_option("--out", cli->out, "Output directory (replaced on success)")
+      ->type_name("DIR")
+      ->default_str("results/field-certify");
+  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
+  return RegisteredCommand{sub, [cli] { return run_field(*cli); }};
 });
 
 const CommandRegistration kCheck("check-certificate", [](CLI::App& app) {

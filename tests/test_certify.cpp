@@ -53,7 +53,7 @@ TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
       VectorFieldProblem::make(Cubic{}, interval_box({{-3.0, 3.0}}), Box(),
                                Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1));
   CertifyOptions opt;
-  opt.budget_seconds = 20;
+  opt.work_budget = 200'000;
   opt.level_margin = 1e-3;
   const CertifyResult r = certify(*problem, opt);
   ASSERT_EQ(r.verdict, "certified") << r.detail;
@@ -88,7 +88,7 @@ TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
       VectorFieldProblem::make(Parrilo{}, interval_box({{-5.0, 5.0}, {-5.0, 5.0}}), Box(),
                                Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2));
   CertifyOptions opt;
-  opt.budget_seconds = 30;
+  opt.work_budget = 400'000;
   opt.level_margin = 1e-3;
   const CertifyResult r = certify(*problem, opt);
   ASSERT_EQ(r.verdict, "certified") << r.detail;
@@ -137,9 +137,10 @@ std::vector<ServoParameterRange> calibration_box(double focal, double pixels) {
           {ServoParameter::kV0Offset, -pixels, pixels}};
 }
 
-ServoCertificate certify_box(double focal, double pixels, double budget, double level = 0.0) {
+// A work budget (boxes), never a time budget: the verdict is the same on any machine.
+ServoCertificate certify_box(double focal, double pixels, long work, double level = 0.0) {
   ServoCertifyOptions opt;
-  opt.certify.budget_seconds = budget;
+  opt.certify.work_budget = work;
   if (level > 0) opt.certify.level = level;
   return certify_servo(decoupled_scenario(), calibration_box(focal, pixels), opt);
 }
@@ -148,12 +149,12 @@ void print(const char* name, const ServoCertificate& cert) {
   const CertifyResult& r = cert.result;
   std::printf(
       "%s: %s (%s) c = %.6g, eps = %.3g, falsification bound %.6g, %ld boxes (%ld leaves: "
-      "%ld outside, %ld inner, %ld decrease), %ld local, %.2f s (falsification %.2f, "
+      "%ld outside, %ld inner, %ld decrease), %ld local, work %ld, %.2f s (falsification %.2f, "
       "local %.2f, b&b %.2f)\n",
       name, r.verdict.c_str(), r.detail.c_str(), r.level, r.eps, r.falsification_bound,
       r.stats.shell_boxes, r.stats.leaves, r.stats.outside, r.stats.inner, r.stats.decrease,
-      r.stats.local, cert.seconds, r.stats.seconds_falsification, r.stats.seconds_local,
-      r.stats.seconds_branch_and_bound);
+      r.stats.local, r.stats.work, cert.seconds, r.stats.seconds_falsification,
+      r.stats.seconds_local, r.stats.seconds_branch_and_bound);
 }
 
 void expect_full_pose_soundness(const ServoCertificate& cert,
@@ -166,7 +167,7 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
 // 47.9 s with `slvs certify --threads 2` (bench_certify has the timing; no time is asserted
 // here). Before the cells and the level set rule it was not certified at any level tried.
 TEST(CertifyServo, DecoupledTaughtUnderCalibrationErrors) {
-  const ServoCertificate cert = certify_box(0.1, 10.0, 1200, 0.001);
+  const ServoCertificate cert = certify_box(0.1, 10.0, 20'000'000, 0.001);
   print("decoupled [0.9, 1.1] x [-10, 10] px", cert);
   ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
   EXPECT_EQ(cert.result.level, 0.001);
@@ -181,24 +182,21 @@ TEST(CertifyServo, DecoupledTaughtUnderCalibrationErrors) {
   expect_full_pose_soundness(cert, calibration_box(0.1, 10.0));
 }
 
-// What the certifier reaches within the budget: focal scale +-0.5 %, principal point +-0.5 px,
-// at the level c = 0.008 (the falsification bound is about 0.034: a spot reaches the image
-// border there).
+// Focal scale +-0.5 %, principal point +-0.5 px, at the level c = 0.008 (the falsification
+// bound is about 0.034: a spot reaches the image border there).
 TEST(CertifyServo, DecoupledTaughtUnderSmallCalibrationErrors) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const ServoCertificate cert = certify_box(0.005, 0.5, 2'000'000, 0.008);
   print("decoupled [0.995, 1.005] x [-0.5, 0.5] px", cert);
   ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
   EXPECT_GT(cert.result.level, cert.result.eps);
   EXPECT_LE(cert.result.level, cert.result.falsification_bound);
   EXPECT_EQ(cert.result.equilibrium.method, "by_construction");
-  EXPECT_LT(seconds, 60.0);
+  EXPECT_EQ(cert.result.stats.work_budget, 2'000'000);
+  EXPECT_LE(cert.result.stats.work, 2'000'000 + 2 * 32);  // checked once per batch of 32
 }
 
-// The largest level within a budget: the ladder climbs to the rung below the falsification bound
-// (a spot reaching the image border).
+// The largest level within a work budget: the ladder climbs to the rung below the falsification
+// bound (a spot reaching the image border).
 // * +-0.5 %, +-0.5 px: the shell's splitting rule decides whether it gets there. When the
 //   parameters took a share of the Taylor remainder by their width alone, they were split high
 //   in the tree and this run stopped at 0.1 of the bound after 98k boxes.
@@ -213,7 +211,7 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
   for (const Case& k :
        {Case{"decoupled [0.995, 1.005] x [-0.5, 0.5] px, ladder", 0.005, 0.5, 50000},
         Case{"decoupled [0.98, 1.02] x [-2, 2] px, ladder", 0.02, 2.0, 100000}}) {
-    const ServoCertificate cert = certify_box(k.focal, k.pixels, 120);
+    const ServoCertificate cert = certify_box(k.focal, k.pixels, 400'000);
     print(k.name, cert);
     ASSERT_EQ(cert.result.verdict, "certified") << k.name << ": " << cert.result.detail;
     EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound) << k.name;
@@ -222,32 +220,36 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
   }
 }
 
-// The time budget also bounds the local check: on the target box its eps search takes about
-// 45 s, and with a 1 s budget the run stops there and says so.
+// The budget also bounds the local check: on the target box its eps search takes about 490k
+// boxes, and with a work budget of 2,000 the run stops there and says so, after the same work
+// on any machine.
 TEST(CertifyServo, TheBudgetBoundsTheLocalCheck) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const ServoCertificate cert = certify_box(0.1, 10.0, 1.0);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const ServoCertificate cert = certify_box(0.1, 10.0, 2000);
   EXPECT_EQ(cert.result.verdict, "failed");
-  EXPECT_NE(cert.result.detail.find("time budget ended in the local stability check"),
+  EXPECT_NE(cert.result.detail.find("work budget ended in the local stability check"),
             std::string::npos)
       << cert.result.detail;
-  EXPECT_LT(seconds, 10.0);  // the budget plus the falsification and one batch of local boxes
+  EXPECT_GT(cert.result.stats.work, 2000);
+  EXPECT_LE(cert.result.stats.work, 2000 + 32);  // checked once per batch of 32 boxes
 }
 
-// The branch and bound evaluates batches in parallel and decides them in order: the result is
-// the same on 1 and 2 threads, box for box.
+// The branch and bound evaluates batches in parallel and decides them in order: with a work
+// budget the result is the same on 1 and 2 threads, box for box, and so is the certificate,
+// byte for byte (the ladder, whose rungs the budget cuts).
 TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {
   CertifyResult results[2];
+  std::string certificates[2];
   for (int t = 0; t < 2; ++t) {
     ServoCertifyOptions opt;
-    opt.certify.budget_seconds = 600;
-    opt.certify.level = 0.02;
+    opt.certify.work_budget = 60'000;
     opt.certify.threads = t + 1;
-    results[t] = certify_servo(decoupled_scenario(), calibration_box(0.01, 1.0), opt).result;
+    const ServoCertificate cert =
+        certify_servo(decoupled_scenario(), calibration_box(0.01, 1.0), opt);
+    results[t] = cert.result;
+    certificates[t] = certificate_json(cert);
     ASSERT_EQ(results[t].verdict, "certified") << results[t].detail;
   }
+  EXPECT_EQ(certificates[0], certificates[1]);
   EXPECT_EQ(results[1].stats.threads, 2);
   EXPECT_EQ(results[0].level, results[1].level);
   EXPECT_EQ(results[0].eps, results[1].eps);
@@ -274,12 +276,12 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
   std::atomic<int> next{0}, converged{0}, failed{0};
   std::mutex mutex;
   std::string first_failure;
-  auto worker = [&](unsigned seed) {
-    std::mt19937_64 rng(seed);
+  auto worker = [&](unsigned) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (;;) {
       const int k = next++;
       if (k >= starts) return;
+      std::mt19937_64 rng(100 + k);  // start k's draws, whichever thread runs it
       Eigen::Vector3d x;
       do {
         for (int i = 0; i < 3; ++i) x(i) = root.lo(i) + u(rng) * (root.hi(i) - root.lo(i));
@@ -324,7 +326,7 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
 }
 
 TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
-  const ServoCertificate cert = certify_box(0.005, 0.5, 40, 0.008);
+  const ServoCertificate cert = certify_box(0.005, 0.5, 2'000'000, 0.008);
   ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
   expect_full_pose_soundness(cert, calibration_box(0.005, 0.5));
 }

@@ -28,6 +28,9 @@ TEST_F(CertifyCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"--param errors.k1=0:1", "errors.k1"},
       {"--param errors.fx_scale=0.99:1.01 --lyapunov cubic", "--lyapunov"},
       {"--param errors.fx_scale=0.99:1.01 --budget -1", "--budget"},
+      {"--param errors.fx_scale=0.99:1.01 --max-boxes -5", "--max-boxes"},
+      {"--param errors.fx_scale=0.99:1.01 --max-boxes 100 --budget 5", "--max-boxes"},
+      {"--param errors.fx_scale=0.99:1.01 --set 'simulation.mode=\"discrete\"'", "simulation.mode"},
       {"--param errors.fx_scale=0.99:1.01 --threads -2", "--threads"},
       {"--param errors.fx_scale=0.99:1.01 --level 0", "--level"},
       {"", "--param"},
@@ -51,7 +54,7 @@ TEST_F(CertifyCli, BadInputIsOneLineExitTwoAndWritesNothing) {
 
 TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   const RunResult r = slvs("certify " + kScenario +
-                           " --param errors.fx_scale=0.999:1.001 --level 0.0005 --budget 30 "
+                           " --param errors.fx_scale=0.999:1.001 --level 0.0005 --max-boxes 200000 "
                            "--out cert --no-plot --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("certified"), std::string::npos) << r.out;
@@ -62,7 +65,11 @@ TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   EXPECT_EQ(cert["verdict"], "certified");
   EXPECT_EQ(cert["level"].get<double>(), 0.0005);
   EXPECT_TRUE(cert["counterexamples"].is_array());
-  EXPECT_TRUE(cert["stats"]["seconds_total"].is_number());
+  EXPECT_EQ(cert["stats"]["work_budget"].get<long>(), 200000);
+  // The run's seconds and threads are in run.json, not in the certificate.
+  EXPECT_FALSE(cert["stats"].contains("seconds_total"));
+  EXPECT_TRUE(
+      nlohmann::json::parse(read_text(dir_ / "cert" / "run.json"))["seconds_total"].is_number());
 
   const RunResult ok = slvs("check-certificate cert/certificate.json --quiet");
   EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
@@ -119,7 +126,7 @@ TEST_F(CertifyCli, WideParameterBoxCertificatesPassTheChecker) {
              " --set 'task.features=\"decoupled\"' --param errors.fx_scale=" + lo + ":" + hi +
              " --param errors.fy_scale=" + lo + ":" + hi + " --param errors.u0_offset=-" + px +
              ":" + px + " --param errors.v0_offset=-" + px + ":" + px +
-             " --level 0.001 --out cert" + s + " --no-plot --quiet");
+             " --level 0.001 --max-boxes 5000000 --out cert" + s + " --no-plot --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     const nlohmann::json cert =
         nlohmann::json::parse(read_text(dir_ / ("cert" + s) / "certificate.json"));
@@ -133,6 +140,55 @@ TEST_F(CertifyCli, WideParameterBoxCertificatesPassTheChecker) {
     const RunResult ok = slvs("check-certificate cert" + s + "/certificate.json --quiet");
     EXPECT_EQ(ok.exit_code, 0) << s << "\n" << ok.out << ok.err;
   }
+}
+
+// A work budget makes the certificate a function of the inputs: the same command at 1 and 2
+// threads writes the same certificate.json, byte for byte (the ladder, cut by the budget).
+TEST_F(CertifyCli, WorkBudgetCertificatesAreTheSameAtAnyThreadCount) {
+  std::string texts[2];
+  for (int t = 1; t <= 2; ++t) {
+    const std::string out = "w" + std::to_string(t);
+    const RunResult r =
+        slvs("certify " + kScenario +
+             " --set 'task.features=\"decoupled\"' --param errors.fx_scale=0.99:1.01"
+             " --param errors.u0_offset=-1:1 --max-boxes 30000 --threads " +
+             std::to_string(t) + " --out " + out + " --no-plot --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    texts[t - 1] = read_text(dir_ / out / "certificate.json");
+    EXPECT_EQ(nlohmann::json::parse(read_text(dir_ / out / "run.json"))["threads"].get<int>(), t);
+  }
+  EXPECT_EQ(texts[0], texts[1]);
+  EXPECT_NE(texts[0].find("\"work_budget\": 30000"), std::string::npos);
+}
+
+// Known answers through the command line: the cubic x' = -x + x^3 certified at 0.9 and Parrilo's
+// example at its largest level pass check-certificate; the cubic refused at 1 (a counterexample).
+TEST_F(CertifyCli, KnownAnswersThroughTheChecker) {
+  const fs::path fields = fs::path(SLVS_SOURCE_DIR) / "scenarios" / "fields";
+  RunResult r = slvs("certify-field --field " + sh_quote((fields / "cubic.json").string()) +
+                     " --level 0.9 --max-boxes 100000 --out cubic --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = slvs("check-certificate cubic/certificate.json --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("polynomial"), std::string::npos) << r.out;
+  r = slvs("certify-field --field " + sh_quote((fields / "cubic.json").string()) +
+           " --level 1.0 --max-boxes 100000 --out cubic1 --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  r = slvs("certify-field --field " + sh_quote((fields / "parrilo.json").string()) +
+           " --max-boxes 400000 --out parrilo --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const nlohmann::json cert =
+      nlohmann::json::parse(read_text(dir_ / "parrilo" / "certificate.json"));
+  EXPECT_GE(cert["level"].get<double>(), 0.98 * 2.66673 * 2.66673);
+  r = slvs("check-certificate parrilo/certificate.json --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // A malformed field file: one line naming the field, exit 2, nothing written.
+  std::ofstream(dir_ / "bad_field.json")
+      << R"({"system": {"kind": "polynomial", "states": 1, "field": [[{"coefficient": 1, "exponents": [-1]}]]}})";
+  r = slvs("certify-field --field bad_field.json --out bad --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("exponents"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include <slvs/analysis/point_runner.hpp>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -338,6 +339,66 @@ class Progress {
   double interval_;
   std::size_t total_, already_;
   Clock::time_point start_, last_;
+};
+
+// ----------------------------------------------------------------------------- fault injection
+
+// Testing only (point_runner.hpp, docs/analysis.md section 5): a crash or a pause at a known
+// point of a journaled run, read from the environment of the root rank.
+class FaultInjection {
+ public:
+  static FaultInjection from_environment() {
+    FaultInjection f;
+    f.kill_after_ = positive("SLVS_FAULT_KILL_AFTER_POINTS");
+    f.pause_after_ = positive("SLVS_FAULT_PAUSE_AFTER_POINTS");
+    if (f.pause_after_ > 0) {
+      const char* name = "SLVS_FAULT_PAUSE_FDS";
+      const char* v = std::getenv(name);
+      const std::string text = v != nullptr ? v : "";
+      const auto comma = text.find(',');
+      if (comma == std::string::npos || !descriptor(text.substr(0, comma), f.ready_fd_) ||
+          !descriptor(text.substr(comma + 1), f.resume_fd_))
+        throw AnalysisError(std::string(name) + ": expected two open file descriptors W,R, got '" +
+                            text + "'");
+    }
+    return f;
+  }
+
+  // Called with the number of points this run has journaled so far (under the journal's lock).
+  void journaled(std::size_t points) {
+    if (pause_after_ > 0 && !paused_ && points >= pause_after_) {
+      paused_ = true;
+      const char byte = 'p';
+      while (::write(ready_fd_, &byte, 1) < 0 && errno == EINTR) {
+      }
+      char answer = 0;
+      while (::read(resume_fd_, &answer, 1) < 0 && errno == EINTR) {
+      }
+    }
+    if (kill_after_ > 0 && points >= kill_after_) ::kill(::getpid(), SIGKILL);
+  }
+
+ private:
+  static std::size_t positive(const char* name) {
+    const char* v = std::getenv(name);
+    if (v == nullptr || *v == '\0') return 0;
+    const std::string_view text(v);
+    std::size_t n = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+    if (ec != std::errc() || end != text.data() + text.size() || n == 0)
+      throw AnalysisError(std::string(name) + ": expected a positive integer, got '" +
+                          std::string(text) + "'");
+    return n;
+  }
+  static bool descriptor(const std::string& text, int& fd) {
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), fd);
+    return ec == std::errc() && end == text.data() + text.size() && fd >= 0 &&
+           ::fcntl(fd, F_GETFD) != -1;
+  }
+
+  std::size_t kill_after_ = 0, pause_after_ = 0;
+  int ready_fd_ = -1, resume_fd_ = -1;
+  bool paused_ = false;
 };
 
 // ----------------------------------------------------------------------------- computing
@@ -773,12 +834,14 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
   std::vector<std::string> rows;
   std::vector<char> have;
   std::unique_ptr<Journal> journal;
+  FaultInjection fault;
   std::vector<std::size_t> pending;
   std::string error;
   if (group.root()) {
     try {
       rows.resize(count);
       have.assign(count, 0);
+      if (!options.journal_dir.empty()) fault = FaultInjection::from_environment();
       if (!options.journal_dir.empty())
         journal = std::make_unique<Journal>(options.journal_dir, options, count, rows, have,
                                             result.resumed);
@@ -809,6 +872,7 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
       if (journal) journal->append(journal_line(row));
       rows[pending[j]] = std::move(row);
       ++result.computed;
+      if (journal) fault.journaled(result.computed);
       progress.update(++done);
     });
   } else {
@@ -826,7 +890,10 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
         ++done;
       };
       const auto flush = [&] {
-        if (journal && !lines.empty()) journal->append(lines);
+        if (journal && !lines.empty()) {
+          journal->append(lines);
+          fault.journaled(done - result.resumed);
+        }
         lines.clear();
         progress.update(done);
       };

@@ -25,6 +25,12 @@
 //   run); with it, a manifest that differs from options.manifest is an error naming the first
 //   differing key, and the journal's points are not computed again. The caller removes the
 //   directory (remove_journal) once the outputs are safely written.
+// - Fault injection, for tests only (root rank, journaled runs): with
+//   SLVS_FAULT_KILL_AFTER_POINTS=K in the environment, the process sends itself SIGKILL as soon
+//   as this run has journaled K points (exactly K with one process; whole chunks under MPI), a
+//   crash at a known point. With SLVS_FAULT_PAUSE_AFTER_POINTS=K and SLVS_FAULT_PAUSE_FDS=W,R
+//   it writes one byte to file descriptor W after K points, then blocks, journal locked, until
+//   it reads a byte or end of file from R. A malformed value is an AnalysisError.
 // - Progress (options.progress): lines on stderr from rank 0, at most one per
 //   options.progress_interval seconds, "<label>: 120/400 points (30.0%), 41.2 points/s,
 //   about 6.8 s left", and a final "<label>: 400 points in 9.71 s (...)".

@@ -1,18 +1,23 @@
 // Shared helpers of the tests that run the `slvs` executable (SLVS_EXECUTABLE) as a user would:
 // a private working directory per test, shell quoting, running a command line with its exit code
-// and captured stdout/stderr, and small text utilities.
+// and captured stdout/stderr, starting one without a shell (to see the signal that ended it),
+// and small text utilities.
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace slvs::testing {
@@ -53,6 +58,52 @@ inline std::vector<std::string> split(const std::string& line, char sep = ',') {
   while (std::getline(in, cell, sep)) out.push_back(cell);
   if (!line.empty() && line.back() == sep) out.push_back("");
   return out;
+}
+
+// Number of '\n' in a file (0 when it does not exist).
+inline std::size_t count_lines(const fs::path& p) {
+  const std::string text = read_text(p);
+  return std::size_t(std::count(text.begin(), text.end(), '\n'));
+}
+
+// Starts `slvs <args>` (no shell) in `dir` with the extra environment variables `env`, stdout and
+// stderr to dir/bg.out and dir/bg.err, and returns its pid. The child inherits the file
+// descriptors that are not close-on-exec.
+inline pid_t start_slvs(const fs::path& dir, const std::vector<std::string>& args,
+                        const std::vector<std::pair<std::string, std::string>>& env = {}) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir.c_str()) != 0) ::_exit(126);
+    const int out = ::open("bg.out", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open("bg.err", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(err, STDERR_FILENO);
+    for (const auto& [name, value] : env) ::setenv(name.c_str(), value.c_str(), 1);
+    std::vector<char*> argv{const_cast<char*>(SLVS_EXECUTABLE)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(SLVS_EXECUTABLE, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The wait status of a child (waitpid).
+inline int wait_for(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+// Runs `slvs <args>` as start_slvs does and waits: its wait status.
+inline int run_slvs(const fs::path& dir, const std::vector<std::string>& args,
+                    const std::vector<std::pair<std::string, std::string>>& env = {}) {
+  return wait_for(start_slvs(dir, args, env));
+}
+
+inline bool killed_by(int status, int signal) {
+  return WIFSIGNALED(status) && WTERMSIG(status) == signal;
 }
 
 inline const std::string& default_scenario_path() {

@@ -1,7 +1,7 @@
 // `slvs sweep` and `slvs basin` under mpirun (analysis/point_runner.hpp): two ranks give the same
-// CSV, byte for byte, as one process; only rank 0 writes and reports; an interrupted
-// single-process run can be resumed under MPI. Skipped when mpirun is not installed or slvs
-// was built without MPI.
+// CSV, byte for byte, as one process; only rank 0 writes and reports; a run that crashed at a
+// known point (fault injection) can be resumed under MPI, and an MPI run by one process. Skipped
+// when mpirun is not installed or slvs was built without MPI.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,13 +9,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,11 +34,6 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
-}
-
-std::size_t count_lines(const fs::path& p) {
-  const std::string text = read_text(p);
-  return std::size_t(std::count(text.begin(), text.end(), '\n'));
 }
 
 const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 ";
@@ -116,44 +109,52 @@ TEST_F(MpiTest, InputErrorReportedOnce) {
   EXPECT_FALSE(fs::exists(dir_ / "E.partial"));
 }
 
-// A single-process sweep killed midway, resumed by two ranks: every point once, the same bytes.
+const std::string kResumeArgs =
+    "sweep " + kScenarioArg + " --param controller.gain=0.5:3:80 --threads 1 --no-plot --quiet";
+
+// A single-process sweep that crashes (SIGKILL) right after its 30th journaled point
+// (SLVS_FAULT_KILL_AFTER_POINTS), resumed by two ranks: every point once, the same bytes.
 TEST_F(MpiTest, ResumeUnderMpiOfAnInterruptedRun) {
-  const std::size_t points = 200;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (::chdir(dir_.c_str()) != 0) ::_exit(126);
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, STDOUT_FILENO);
-    ::dup2(null, STDERR_FILENO);
-    ::execl(SLVS_EXECUTABLE, SLVS_EXECUTABLE, "sweep", "--scenario", kDefaultScenario.c_str(),
-            "--param", "controller.gain=0.5:3:200", "--threads", "1", "--no-plot", "--quiet",
-            "--out", "K", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  ASSERT_GT(pid, 0);
-  const fs::path journal = dir_ / "K.partial" / "journal.csv";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(journal) || count_lines(journal) < 30))
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep ended before it could be killed";
-  const std::size_t journaled = count_lines(journal);
-  ASSERT_GE(journaled, 30u);
+  const std::size_t points = 80, crash_after = 30;
+  const int status =
+      run_slvs(dir_,
+               {"sweep", "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:80",
+                "--threads", "1", "--no-plot", "--quiet", "--out", "K"},
+               {{"SLVS_FAULT_KILL_AFTER_POINTS", std::to_string(crash_after)}});
+  ASSERT_TRUE(killed_by(status, SIGKILL))
+      << "status " << status << ": " << read_text(dir_ / "bg.err");
+  ASSERT_EQ(count_lines(dir_ / "K.partial" / "journal.csv"), crash_after);
+
+  const RunResult resumed = run(kMpirun, kResumeArgs + " --resume --out K");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  const json summary = json::parse(read_text(dir_ / "K" / "summary.json"));
+  EXPECT_EQ(summary["timing"]["processes"], 2);
+  EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), crash_after);
+  EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - crash_after);
+  ASSERT_EQ(run("", kResumeArgs + " --out U").exit_code, 0);
+  EXPECT_EQ(read_text(dir_ / "K" / "sweep.csv"), read_text(dir_ / "U" / "sweep.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "K.partial"));
+}
+
+// Two ranks whose rank 0 crashes once it has journaled 20 points (whole chunks: at least 20),
+// resumed by one process: the same bytes as an uninterrupted run.
+TEST_F(MpiTest, ResumeByOneProcessOfAnInterruptedMpiRun) {
+  const std::size_t points = 80;
+  const RunResult crashed =
+      run("SLVS_FAULT_KILL_AFTER_POINTS=20 " + kMpirun, kResumeArgs + " --out K");
+  ASSERT_NE(crashed.exit_code, 0) << crashed.err;
+  EXPECT_FALSE(fs::exists(dir_ / "K"));
+  const std::size_t journaled = count_lines(dir_ / "K.partial" / "journal.csv");
+  ASSERT_GE(journaled, 20u);
   ASSERT_LT(journaled, points);
 
-  const std::string args =
-      "sweep " + kScenarioArg + " --param controller.gain=0.5:3:200 --threads 1 --no-plot --quiet";
-  const RunResult resumed = run(kMpirun, args + " --resume --out K");
+  const RunResult resumed = run("", kResumeArgs + " --resume --out K");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   const json summary = json::parse(read_text(dir_ / "K" / "summary.json"));
   EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), journaled);
   EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
-  ASSERT_EQ(run("", args + " --out U").exit_code, 0);
+  ASSERT_EQ(run("", kResumeArgs + " --out U").exit_code, 0);
   EXPECT_EQ(read_text(dir_ / "K" / "sweep.csv"), read_text(dir_ / "U" / "sweep.csv"));
-  EXPECT_FALSE(fs::exists(dir_ / "K.partial"));
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Parameter sweeps (analysis/sweep.hpp, analysis/point_runner.hpp, `slvs sweep`): ranges and
 // points, one point against a direct computation, determinism over thread counts, bad input,
-// and resuming a run killed with SIGKILL.
+// and resuming a run that crashed at a known point (fault injection).
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -16,7 +15,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -395,85 +393,59 @@ TEST_F(SweepCli, BadInputFailsCleanly) {
 
 // ----------------------------------------------------------------------------- resume
 
-// Starts `slvs <args>` in dir without waiting; its output goes to dir/bg.out and dir/bg.err.
-pid_t start_background(const fs::path& dir, const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (::chdir(dir.c_str()) != 0) ::_exit(126);
-    const int out = ::open("bg.out", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = ::open("bg.err", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(out, STDOUT_FILENO);
-    ::dup2(err, STDERR_FILENO);
-    std::vector<char*> argv{const_cast<char*>(SLVS_EXECUTABLE)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(SLVS_EXECUTABLE, argv.data());
-    ::_exit(127);
-  }
-  return pid;
+// The arguments of a 60-point sweep, before --out.
+std::vector<std::string> resume_args(const std::string& threads) {
+  return {"sweep",     "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:60",
+          "--threads", threads,      "--no-plot",      "--quiet"};
 }
 
-std::size_t count_lines(const fs::path& p) {
-  const std::string text = read_text(p);
-  return std::size_t(std::count(text.begin(), text.end(), '\n'));
+std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
 }
 
-TEST_F(SweepCli, ResumeAfterSigkillGivesTheUninterruptedResult) {
-  const std::size_t points = 300;
-  const std::vector<std::string> args{
-      "sweep",     "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:300",
-      "--threads", "1",          "--no-plot",      "--quiet"};
-  std::vector<std::string> killed = args;
-  killed.insert(killed.end(), {"--out", "K"});
+// A run that crashes (SIGKILL, deterministic fault injection: SLVS_FAULT_KILL_AFTER_POINTS) right
+// after its 25th journaled point, with two threads, then resumed: every point once, the same
+// bytes as an uninterrupted run.
+TEST_F(SweepCli, ResumeAfterACrashGivesTheUninterruptedResult) {
+  const std::size_t points = 60, crash_after = 25;
+  const int status = run_slvs(dir_, with(resume_args("2"), {"--out", "K"}),
+                              {{"SLVS_FAULT_KILL_AFTER_POINTS", std::to_string(crash_after)}});
+  ASSERT_TRUE(killed_by(status, SIGKILL))
+      << "status " << status << ": " << read_text(dir_ / "bg.err");
   const fs::path journal = dir_ / "K.partial" / "journal.csv";
-  const pid_t pid = start_background(dir_, killed);
-  ASSERT_GT(pid, 0);
-  // Kill it once the journal has some, but not all, points.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  std::size_t seen = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    seen = fs::exists(journal) ? count_lines(journal) : 0;
-    if (seen >= 40) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep ended before it could be killed";
-  const std::size_t journaled = count_lines(journal);
-  ASSERT_GE(journaled, 40u);
-  ASSERT_LT(journaled, points) << "the sweep finished before it was killed";
-  EXPECT_FALSE(fs::exists(dir_ / "K"));  // the final directory appears only at the end
+  ASSERT_EQ(count_lines(journal), crash_after);  // the journal is written before the crash
+  EXPECT_FALSE(fs::exists(dir_ / "K"));          // the final directory appears only at the end
 
   // A torn last line (no newline) and a corrupt line are ignored on reload.
   {
     std::ofstream j(journal, std::ios::app | std::ios::binary);
-    j << "299,9,ok,,garbage\t0123456789abcdef\n";  // wrong checksum
-    j << "298,1.5,ok,,conv";                       // torn write
+    j << "59,9,ok,,garbage\t0123456789abcdef\n";  // wrong checksum
+    j << "58,1.5,ok,,conv";                       // torn write
   }
 
-  std::string base_command =
-      "sweep " + kScenarioArg + " --param controller.gain=0.5:3:300 --threads 2 --no-plot --quiet";
+  const std::string base_command =
+      "sweep " + kScenarioArg + " --param controller.gain=0.5:3:60 --threads 1 --no-plot --quiet";
   // Without --resume the interrupted run is not silently discarded.
   RunResult r = slvs(base_command + " --out K");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("interrupted run"), std::string::npos) << r.err;
   // Other arguments: refused, naming the difference.
   r = slvs("sweep " + kScenarioArg +
-           " --param controller.gain=0.5:3:299 --no-plot --quiet --resume --out K");
+           " --param controller.gain=0.5:3:59 --no-plot --quiet --resume --out K");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("used a different params"), std::string::npos) << r.err;
   r = slvs(base_command + " --set controller.gain_at_zero=4 --resume --out K");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("used a different scenario"), std::string::npos) << r.err;
-  EXPECT_GE(count_lines(journal), journaled);  // the journal survived the refusals
+  EXPECT_EQ(count_lines(journal), crash_after + 1);  // the journal survived the refusals
 
   r = slvs(base_command + " --resume --out K");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "K.partial"));
   const json summary = read_json("K/summary.json");
-  EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), journaled);
-  EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
+  EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), crash_after);
+  EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - crash_after);
 
   ASSERT_EQ(slvs(base_command + " --out U").exit_code, 0);
   const std::string resumed = read_text(dir_ / "K" / "sweep.csv");
@@ -484,24 +456,73 @@ TEST_F(SweepCli, ResumeAfterSigkillGivesTheUninterruptedResult) {
   EXPECT_EQ(resumed, read_text(dir_ / "U" / "sweep.csv"));
 }
 
+// Two crashes in a row (the resumed run crashes too): the second resume still gives the
+// uninterrupted result, and the crashes count only the points of their own run.
+TEST_F(SweepCli, ResumeAfterTwoCrashes) {
+  const std::vector<std::pair<std::string, std::string>> crash{
+      {"SLVS_FAULT_KILL_AFTER_POINTS", "10"}};
+  ASSERT_TRUE(killed_by(run_slvs(dir_, with(resume_args("1"), {"--out", "K"}), crash), SIGKILL));
+  ASSERT_TRUE(killed_by(run_slvs(dir_, with(resume_args("2"), {"--resume", "--out", "K"}), crash),
+                        SIGKILL));
+  EXPECT_EQ(count_lines(dir_ / "K.partial" / "journal.csv"), 20u);
+  ASSERT_EQ(run_slvs(dir_, with(resume_args("2"), {"--resume", "--out", "K"})), 0)
+      << read_text(dir_ / "bg.err");
+  EXPECT_EQ(read_json("K/summary.json")["timing"]["resumed"], 20);
+  ASSERT_EQ(run_slvs(dir_, with(resume_args("1"), {"--out", "U"})), 0);
+  EXPECT_EQ(read_text(dir_ / "K" / "sweep.csv"), read_text(dir_ / "U" / "sweep.csv"));
+}
+
+TEST_F(SweepCli, MalformedFaultInjectionIsAnError) {
+  const RunResult r = slvs("sweep " + kScenarioArg + " --param controller.gain=1:2:2 --out F",
+                           "SLVS_FAULT_KILL_AFTER_POINTS=x");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("SLVS_FAULT_KILL_AFTER_POINTS: expected a positive integer"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "F.partial"));
+}
+
+// The first run pauses, journal locked, after its first point (SLVS_FAULT_PAUSE_AFTER_POINTS:
+// it writes a byte to one pipe, then waits on another), so the second run is certain to start
+// while the first runs; the first one then finishes normally.
 TEST_F(SweepCli, SecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
-  const pid_t pid = start_background(
-      dir_, {"sweep", "--scenario", kDefaultScenario, "--param", "controller.gain=0.5:3:400",
-             "--threads", "1", "--no-plot", "--quiet", "--out", "L"});
+  int ready[2], resume[2];
+  ASSERT_EQ(::pipe2(ready, O_CLOEXEC), 0);
+  ASSERT_EQ(::pipe2(resume, O_CLOEXEC), 0);
+  // The child's ends stay open across exec; the test's ends do not reach any child.
+  ::fcntl(ready[1], F_SETFD, 0);
+  ::fcntl(resume[0], F_SETFD, 0);
+  const pid_t pid = start_slvs(
+      dir_, with(resume_args("1"), {"--out", "L"}),
+      {{"SLVS_FAULT_PAUSE_AFTER_POINTS", "1"},
+       {"SLVS_FAULT_PAUSE_FDS", std::to_string(ready[1]) + "," + std::to_string(resume[0])}});
   ASSERT_GT(pid, 0);
-  const fs::path journal = dir_ / "L.partial" / "journal.csv";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(journal) || count_lines(journal) < 1))
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  const RunResult r = slvs("sweep " + kScenarioArg +
-                           " --param controller.gain=0.5:3:400 --no-plot --quiet --resume --out L");
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the first sweep ended before the second started";
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("is in use by another running process"), std::string::npos) << r.err;
+  ::close(ready[1]);
+  ::close(resume[0]);
+  char byte = 0;
+  const ssize_t got = ::read(ready[0], &byte, 1);  // end of file if the first run died
+  ::close(ready[0]);
+  if (got != 1) {
+    ::close(resume[1]);
+    wait_for(pid);
+    FAIL() << "the first sweep did not reach its pause: " << read_text(dir_ / "bg.err");
+  }
+  const std::string command =
+      "sweep " + kScenarioArg + " --param controller.gain=0.5:3:60 --no-plot --quiet --out L";
+  const RunResult with_resume = slvs(command + " --resume");
+  const RunResult without = slvs(command);
+  ::close(resume[1]);  // the first run continues
+  const int status = wait_for(pid);
+  EXPECT_EQ(with_resume.exit_code, 2) << with_resume.err;
+  EXPECT_NE(with_resume.err.find("is in use by another running process"), std::string::npos)
+      << with_resume.err;
+  EXPECT_EQ(without.exit_code, 2) << without.err;
+  EXPECT_NE(without.err.find("is in use by another running process"), std::string::npos)
+      << without.err;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_text(dir_ / "bg.err");
+  EXPECT_EQ(lines(read_text(dir_ / "L" / "sweep.csv")).size(), 61u);
+  EXPECT_EQ(read_json("L/summary.json")["timing"]["computed"], 60);
+  EXPECT_FALSE(fs::exists(dir_ / "L.partial"));
 }
 
 TEST_F(SweepCli, ResumeWithoutJournalStartsAfresh) {

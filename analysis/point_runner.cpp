@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -137,10 +138,25 @@ std::string escape_manifest(std::string_view v) {
   return out;
 }
 
+constexpr std::string_view kManifestHeader =
+    "# slvs point-run manifest: the arguments of the interrupted run";
+
 std::string manifest_text(const std::vector<std::pair<std::string, std::string>>& manifest) {
-  std::string text = "# slvs point-run manifest: the arguments of the interrupted run\n";
+  std::string text(kManifestHeader);
+  text += '\n';
   for (const auto& [key, value] : manifest) text += key + "=" + escape_manifest(value) + "\n";
   return text;
+}
+
+// True when dir/manifest.txt is a regular file starting with the manifest's first line: a
+// journal directory slvs made.
+bool is_journal_directory(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path manifest = dir / "manifest.txt";
+  if (!fs::is_regular_file(fs::symlink_status(manifest, ec))) return false;
+  std::ifstream in(manifest, std::ios::binary);
+  std::string line;
+  return std::getline(in, line) && line == kManifestHeader;
 }
 
 void write_all(int fd, std::string_view text, const fs::path& path) {
@@ -155,36 +171,38 @@ void write_all(int fd, std::string_view text, const fs::path& path) {
 }
 
 // The journal directory of one run, held (flock) while the object lives. Root rank only.
+// An existing directory is used only when it is a journal slvs made (is_journal_directory) or
+// empty; a new one is made complete in a fresh sibling, locked, then renamed into place.
 class Journal {
  public:
   Journal(const fs::path& dir, const PointRunOptions& options, std::size_t count,
           std::vector<std::string>& rows, std::vector<char>& have, std::size_t& loaded)
       : dir_(dir) {
+    const std::string context = "journal directory " + quoted(dir_);
     std::error_code ec;
-    const fs::file_status status = fs::status(dir_, ec);
-    const bool existed = fs::exists(status);
-    if (existed && !fs::is_directory(status))
-      throw AnalysisError("journal directory " + quoted(dir_) + " exists and is not a directory");
-    if (!existed) {
-      fs::create_directories(dir_, ec);
-      if (ec)
-        throw OutputError("journal directory " + quoted(dir_) + ": cannot create (" + ec.message() +
-                          ")");
-    }
-    lock();
-    if (existed && !options.resume)
-      throw AnalysisError("journal directory " + quoted(dir_) +
-                          " holds an interrupted run: rerun with --resume (and the same "
-                          "arguments) to continue it, or delete it");
-    const fs::path manifest = dir_ / "manifest.txt";
-    const std::string expected = manifest_text(options.manifest);
-    const bool continuing = existed && fs::is_regular_file(manifest, ec);
-    if (continuing) {
-      check_manifest(read_text_file(manifest), options.manifest);
+    const fs::file_status status = fs::symlink_status(dir_, ec);
+    if (fs::is_symlink(status))
+      throw AnalysisError(context +
+                          " is a symbolic link; slvs uses only a journal directory it made: "
+                          "move it away or choose another --out");
+    if (fs::exists(status) && !fs::is_directory(status))
+      throw AnalysisError(context + " exists and is not a directory");
+    const bool existed = fs::is_directory(status) && !fs::is_empty(dir_, ec);
+    if (existed) {
+      if (!is_journal_directory(dir_))
+        throw AnalysisError(context +
+                            " exists and is not an slvs journal (no slvs manifest.txt); slvs "
+                            "does not delete what it did not write: move it away or choose "
+                            "another --out");
+      lock(dir_);
+      if (!options.resume)
+        throw AnalysisError(context +
+                            " holds an interrupted run: rerun with --resume (and the same "
+                            "arguments) to continue it, or delete it");
+      check_manifest(read_text_file(dir_ / "manifest.txt"), options.manifest);
       loaded = load(count, rows, have);
     } else {
-      write_file_atomic(manifest, expected);
-      write_file_atomic(journal_path(), "");
+      create(options);
     }
     fd_ = ::open(journal_path().c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
@@ -205,8 +223,9 @@ class Journal {
  private:
   fs::path journal_path() const { return dir_ / "journal.csv"; }
 
-  void lock() {
-    const fs::path path = dir_ / "lock";
+  // Locks dir/lock (created if missing). The lock follows the file when dir is renamed.
+  void lock(const fs::path& dir) {
+    const fs::path path = dir / "lock";
     lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (lock_fd_ < 0)
       throw OutputError("journal lock " + quoted(path) + ": cannot open (" + errno_text() + ")");
@@ -215,6 +234,30 @@ class Journal {
         throw AnalysisError("journal directory " + quoted(dir_) +
                             " is in use by another running process");
       throw OutputError("journal lock " + quoted(path) + ": " + errno_text());
+    }
+  }
+
+  // A new journal: manifest, empty journal and held lock in a fresh sibling, renamed onto dir_
+  // (absent or empty), so that dir_ never holds a partial journal.
+  void create(const PointRunOptions& options) {
+    const std::string context = "journal directory " + quoted(dir_);
+    std::error_code ec;
+    fs::create_directories(dir_.parent_path(), ec);
+    if (ec) throw OutputError(context + ": cannot create its parent (" + ec.message() + ")");
+    const fs::path staging = create_temporary_directory(dir_);
+    try {
+      write_file_atomic(staging / "manifest.txt", manifest_text(options.manifest));
+      write_file_atomic(staging / "journal.csv", "");
+      lock(staging);
+      fs::rename(staging, dir_, ec);  // replaces at most an empty directory
+      if (ec)
+        throw AnalysisError(
+            context + " appeared while this run was starting (another run?): " + ec.message());
+    } catch (...) {
+      if (lock_fd_ >= 0) ::close(lock_fd_);
+      lock_fd_ = -1;
+      fs::remove_all(staging, ec);  // made above
+      throw;
     }
   }
 
@@ -812,8 +855,20 @@ fs::path journal_directory_for(const fs::path& out) {
 }
 
 void remove_journal(const fs::path& journal_dir) {
+  if (!is_journal_directory(journal_dir)) return;  // not a journal slvs made
   std::error_code ec;
-  fs::remove_all(journal_dir, ec);
+  const std::vector<std::string> names{"journal.csv", "lock"};
+  for (const std::string& name : names) fs::remove(journal_dir / name, ec);
+  // Temporary files of an interrupted write_file_atomic: <name>.tmp-<pid>-<n>.
+  std::vector<fs::path> leftovers;
+  for (fs::directory_iterator it(journal_dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    for (const char* prefix : {"journal.csv.tmp-", "manifest.txt.tmp-"})
+      if (name.rfind(prefix, 0) == 0 && it->is_regular_file()) leftovers.push_back(it->path());
+  }
+  for (const fs::path& p : leftovers) fs::remove(p, ec);
+  fs::remove(journal_dir / "manifest.txt", ec);
+  fs::remove(journal_dir, ec);  // only once empty: anything else stays
 }
 
 PointRunResult run_points(std::size_t count, const PointFunction& compute,

@@ -25,6 +25,11 @@
 //   run); with it, a manifest that differs from options.manifest is an error naming the first
 //   differing key, and the journal's points are not computed again. The caller removes the
 //   directory (remove_journal) once the outputs are safely written.
+//   Ownership: an existing directory is used only when it is a journal slvs made (manifest.txt
+//   with its first line) or empty; anything else (a user's directory, a file, a symbolic link)
+//   is an AnalysisError before any point is computed, and is left untouched. A new journal is
+//   made complete (manifest, empty journal.csv, lock held) in a fresh sibling, then renamed
+//   into place.
 // - Fault injection, for tests only (root rank, journaled runs): with
 //   SLVS_FAULT_KILL_AFTER_POINTS=K in the environment, the process sends itself SIGKILL as soon
 //   as this run has journaled K points (exactly K with one process; whole chunks under MPI), a
@@ -163,7 +168,9 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
 // The journal directory of an output directory: DIR.partial beside DIR (absolute, normalised).
 std::filesystem::path journal_directory_for(const std::filesystem::path& out);
 
-// Removes a journal directory (no error when absent).
+// Removes a journal directory slvs made: its own files (manifest.txt, journal.csv, lock, their
+// temporary files), then the directory if that left it empty. Anything else stays; a directory
+// that is not a journal is not touched. No error when absent.
 void remove_journal(const std::filesystem::path& journal_dir);
 
 }  // namespace slvs

@@ -74,7 +74,7 @@ int run(const BasinCli& cli) {
   const std::string out =
       cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-basin";
   const ProcessGroup& group = process_group();
-  if (group.root()) StagedDirectory probe(out);  // refuses a bad --out; leaves nothing
+  if (group.root()) StagedDirectory probe(out, "basin");  // refuses a bad --out; leaves nothing
   options.run.threads = cli.threads;
   options.run.journal_dir = journal_directory_for(out);
   options.run.resume = cli.resume;
@@ -123,7 +123,7 @@ int run(const BasinCli& cli) {
         {"processes", result.run.processes}}},
       {"files", files}};
 
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, "basin");
   write_file_atomic(staged.file("basin.csv"), basin_csv(result));
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));

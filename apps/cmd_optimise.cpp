@@ -254,7 +254,7 @@ int run_optimise(OptimiseCli& o) {
   const std::string out =
       o.out_option->count() ? o.out : "results/optimise-" + output_name(scenario.name);
   // Staged before the search, so that a bad --out fails at once; removed on any error.
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, "optimise");
   const LayoutResult r = optimise_layout(evaluator, s);
 
   // The layout scenario must run as it is written.

@@ -85,7 +85,7 @@ int run(const SweepCli& cli) {
       cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-sweep";
   const ProcessGroup& group = process_group();
   // Refuse a bad --out before any computation (StagedDirectory checks it; nothing is left).
-  if (group.root()) StagedDirectory probe(out);
+  if (group.root()) StagedDirectory probe(out, "sweep");
   options.run.threads = cli.threads;
   options.run.journal_dir = journal_directory_for(out);
   options.run.resume = cli.resume;
@@ -123,7 +123,7 @@ int run(const SweepCli& cli) {
                         {"timing", timing_json(result.run)},
                         {"files", files}};
 
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, "sweep");
   write_file_atomic(staged.file("sweep.csv"), sweep_csv(result));
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));

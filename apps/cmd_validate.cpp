@@ -242,6 +242,7 @@ int run_validate(const ValidateCliOptions& o) {
   const ServoSystem sys = build_servo_system(scenario);
   if (sys.object_task)
     throw ServoError("task.features: validate needs laser features (object_points has no spots)");
+  { StagedDirectory probe(o.out, "validate"); }  // refuses a bad --out before the runs
   const double T = scenario.simulation.period;
 
   ImageLoopOptions lo;
@@ -406,7 +407,7 @@ int run_validate(const ValidateCliOptions& o) {
                                  "spot_error.png",
                                  "trajectory_difference.png",
                                  "error_norm.png"};
-  StagedDirectory staged(o.out);
+  StagedDirectory staged(o.out, "validate");
   write_file_atomic(staged.file("validate.csv"), csv.str());
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(scenario));

@@ -1,7 +1,5 @@
 #include "commands.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -59,15 +57,17 @@ void print_summary(std::ostream& os, const ServoSystem& sys, const SimulationRes
 }
 
 // Simulates and writes every output into a staged directory, committed at the very end.
-int run_study(const Scenario& scenario, const std::string& out, PlantKind plant, bool plot) {
+int run_study(const Scenario& scenario, const std::string& out, PlantKind plant, bool plot,
+              const char* command) {
   const ServoSystem sys = build_servo_system(scenario);
+  { StagedDirectory probe(out, command); }  // refuses a bad --out before simulating
   SimulationOptions options;
   options.plant = plant;
   const SimulationResult result = simulate(sys, options);
   const json summary = summary_json(sys, result, plant);
 
   std::vector<std::string> files{"trajectory.csv", "summary.json", "scenario.toml"};
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, command);
   write_file_atomic(staged.file("trajectory.csv"), trajectory_csv(sys, result));
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(sys.scenario));
@@ -99,14 +99,15 @@ std::string output_name(const std::string& scenario_name) {
 int run_demo(const RunOptions& options) {
   const Scenario scenario =
       parse_scenario(default_scenario_toml(), options.overrides, "default scenario");
-  return run_study(scenario, options.out.value_or("results/demo"), PlantKind::kFullPose, true);
+  return run_study(scenario, options.out.value_or("results/demo"), PlantKind::kFullPose, true,
+                   "demo");
 }
 
 int run_simulate(const std::string& scenario_file, const RunOptions& options) {
   const Scenario scenario = load_scenario_file(scenario_file, options.overrides);
   const std::string out = options.out.value_or("results/" + output_name(scenario.name));
   return run_study(scenario, out, options.planar ? PlantKind::kPlanar : PlantKind::kFullPose,
-                   options.plot);
+                   options.plot, "simulate");
 }
 
 int run_features(const std::string& scenario_file, const std::vector<std::string>& overrides) {
@@ -135,12 +136,15 @@ int run_plot(const std::string& directory, bool print_script) {
     const json summary = json::parse(read_text_file(dir / "summary.json"), nullptr, false);
     if (summary.is_object()) title = plot_title(summary);
   }
+  // DIR/plot.png is replaced only when slvs wrote it (listed in DIR's marker); a new one is
+  // listed there.
   const fs::path png = dir / "plot.png";
-  fs::path tmp = png;
-  tmp += ".tmp-" + std::to_string(::getpid());
+  if (const std::string refusal = output_file_refusal(dir, "plot.png"); !refusal.empty())
+    throw CliError("plot: '" + png.string() + "' " + refusal);
+  const fs::path tmp = create_temporary_file(png);
   try {
     plot_trajectory(csv, tmp, title);
-    fs::rename(tmp, png);
+    install_output_file(dir, "plot.png", tmp);
   } catch (...) {
     fs::remove(tmp, ec);
     throw;

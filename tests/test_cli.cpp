@@ -339,12 +339,14 @@ TEST_F(CliTest, BadInputsFailCleanly) {
   EXPECT_TRUE(fs::exists(dir_ / "malformed.toml"));  // --out . refused before touching anything
 }
 
+// An slvs output directory (tests/test_output_safety.cpp: what else is refused) keeps its old
+// contents when a run fails, before or after staging, and is replaced as a whole on success.
 TEST_F(CliTest, ExistingOutputReplacedOnlyOnSuccess) {
-  fs::create_directories(dir_ / "out" / "sub");
-  write_text(dir_ / "out" / "marker.txt", "old");
-  write_text(dir_ / "out" / "sub" / "old.txt", "old");
   const std::string sim =
       "simulate --scenario " + sh_quote(kDefaultScenario) + " --set simulation.t_final=0.5";
+  ASSERT_EQ(slvs(sim + " --set 'task.initial_rotation_deg=[5,0,0]' --plot --out out").exit_code, 0);
+  const std::string old_csv = read_text(dir_ / "out" / "trajectory.csv");
+  const std::string old_png = read_text(dir_ / "out" / "plot.png");
 
   // Fails before staging.
   RunResult r = slvs(sim + " --set camera.fx=-1 --out out");
@@ -352,17 +354,15 @@ TEST_F(CliTest, ExistingOutputReplacedOnlyOnSuccess) {
   // Fails after staging (plot).
   r = slvs(sim + " --plot --out out", "SLVS_PYTHON=/bin/false");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(read_text(dir_ / "out" / "marker.txt"), "old");
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "sub" / "old.txt"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(read_text(dir_ / "out" / "trajectory.csv"), old_csv);
+  EXPECT_EQ(read_text(dir_ / "out" / "plot.png"), old_png);
   EXPECT_TRUE(leftovers().empty());
 
-  r = slvs(sim + " --plot --out out/");
+  r = slvs(sim + " --out out/");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "marker.txt"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "sub"));
+  EXPECT_NE(read_text(dir_ / "out" / "trajectory.csv"), old_csv);
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "plot.png"));  // the old outputs went as a whole
   EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "summary.json"));
-  expect_png(dir_ / "out" / "plot.png");
   EXPECT_TRUE(leftovers().empty());
 }
 

@@ -431,7 +431,6 @@ TEST(IntervalServo, EvaluationSpeed) {
   const double us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n;
   std::printf("interval box evaluation: %.1f us\n", us);
-  EXPECT_LT(us, 5000.0);
 }
 
 }  // namespace

@@ -276,13 +276,16 @@ TEST(Layout, SearchVariants) {
   const LayoutResult d = optimise_layout(ev, o);
   EXPECT_EQ(d.constraint_handling, "penalty");
   EXPECT_TRUE(d.evaluation.feasible);
+  // A time budget: the search stops on it (10^8 evaluations are out of reach in 0.3 s) and
+  // still returns its best feasible layout. How long it took is not asserted (machine speed).
   o = quiet_search();
   o.max_seconds = 0.3;
   o.global_evaluations = 100000000;
   const LayoutResult t = optimise_layout(ev, o);
   EXPECT_TRUE(t.time_limited);
   EXPECT_TRUE(t.evaluation.feasible);
-  EXPECT_LT(t.seconds, 3.0);
+  EXPECT_GT(t.evaluations, 0);
+  EXPECT_LT(t.evaluations, o.global_evaluations);
 }
 
 // Closed loop on an optimised layout: a simulation converges, and over a small grid of

@@ -694,6 +694,29 @@ const ProcessGroup& process_group() {
   return group;
 }
 
+void run_on_root(const std::function<void()>& action) {
+  const ProcessGroup& group = process_group();
+  if (group.size == 1) return action();
+  std::exception_ptr failure;
+  std::string error;
+  if (group.root()) {
+    try {
+      action();
+    } catch (const std::exception& e) {
+      failure = std::current_exception();
+      error = e.what();
+    } catch (...) {
+      failure = std::current_exception();
+      error = "unknown error";
+    }
+  }
+#ifdef SLVS_HAVE_MPI
+  bcast_string(error, 0);
+#endif
+  if (failure) std::rethrow_exception(failure);
+  if (!error.empty()) throw AnalysisError(error);
+}
+
 // ----------------------------------------------------------------------------- ranges
 
 ParamRange parse_param_range(std::string_view text, std::string_view option, bool count_required) {

@@ -85,6 +85,11 @@ bool launched_by_mpi();
 // processes by an MPI launcher but built without MPI.
 const ProcessGroup& process_group();
 
+// Runs `action` on rank 0 only (a check of the outputs, say). When it throws, every rank throws:
+// rank 0 the original exception, the others an AnalysisError with its message, so that no rank
+// is left waiting for the others. Without several processes: action().
+void run_on_root(const std::function<void()>& action);
+
 // ---------------------------------------------------------------------------------------------
 // Parameter ranges.
 

@@ -73,8 +73,7 @@ int run(const BasinCli& cli) {
 
   const std::string out =
       cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-basin";
-  const ProcessGroup& group = process_group();
-  if (group.root()) StagedDirectory probe(out, "basin");  // refuses a bad --out; leaves nothing
+  run_on_root([&] { StagedDirectory probe(out, "basin"); });  // a bad --out: every rank stops
   options.run.threads = cli.threads;
   options.run.journal_dir = journal_directory_for(out);
   options.run.resume = cli.resume;

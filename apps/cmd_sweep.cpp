@@ -83,9 +83,9 @@ int run(const SweepCli& cli) {
 
   const std::string out =
       cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-sweep";
-  const ProcessGroup& group = process_group();
-  // Refuse a bad --out before any computation (StagedDirectory checks it; nothing is left).
-  if (group.root()) StagedDirectory probe(out, "sweep");
+  // Refuse a bad --out before any computation (StagedDirectory checks it; nothing is left), on
+  // every rank.
+  run_on_root([&] { StagedDirectory probe(out, "sweep"); });
   options.run.threads = cli.threads;
   options.run.journal_dir = journal_directory_for(out);
   options.run.resume = cli.resume;

@@ -109,6 +109,23 @@ TEST_F(MpiTest, InputErrorReportedOnce) {
   EXPECT_FALSE(fs::exists(dir_ / "E.partial"));
 }
 
+// A refused --out (checked by rank 0 only) stops every rank: one error line, no rank left
+// waiting (`timeout` only turns such a hang into a failure instead of a stuck test).
+TEST_F(MpiTest, OutputRefusalStopsEveryRank) {
+  fs::create_directory(dir_ / "mine");
+  write_text(dir_ / "mine" / "notes.txt", "mine");
+  for (const std::string& command : {"sweep " + kScenarioArg + " --param controller.gain=1:2:4",
+                                     "basin " + kScenarioArg + " --grid tilt_x=0:10:2"}) {
+    const RunResult r = run("timeout 300 " + kMpirun, command + " --no-plot --quiet --out mine");
+    EXPECT_NE(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.exit_code, 124) << "a rank hung";
+    EXPECT_EQ(occurrences(r.err, "slvs: error: output directory 'mine': exists, is not empty"), 1u)
+        << r.err;
+    EXPECT_EQ(read_text(dir_ / "mine" / "notes.txt"), "mine");
+    EXPECT_FALSE(fs::exists(dir_ / "mine.partial"));
+  }
+}
+
 const std::string kResumeArgs =
     "sweep " + kScenarioArg + " --param controller.gain=0.5:3:80 --threads 1 --no-plot --quiet";
 

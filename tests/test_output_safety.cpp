@@ -238,13 +238,13 @@ TEST_F(OutputSafety, RenderReplacesOnlyItsOwnFrame) {
   ASSERT_EQ(slvs(render).exit_code, 0);
   const std::string frame = read_text(dir_ / "frame.png");
   ASSERT_EQ(slvs(render + " --pose desired").exit_code, 0);  // its own frame: replaced
-  EXPECT_NE(read_text(dir_ / "frame.png"), frame);
+  EXPECT_FALSE(read_text(dir_ / "frame.png") == frame);
   // A PNG slvs did not write (no tag) is refused, so is a link to one it wrote.
   const std::string mine = slvs::encode_png(cv::Mat(4, 4, CV_8UC1, cv::Scalar(7)), "test");
   write_text(dir_ / "mine.png", mine);
   expect_refusal(slvs("render " + kScenarioArg + " --out mine.png"), "mine.png",
                  "not a frame written by slvs render");
-  EXPECT_EQ(read_text(dir_ / "mine.png"), mine);
+  EXPECT_TRUE(read_text(dir_ / "mine.png") == mine);
   fs::copy_file(dir_ / "frame.png", dir_ / "copy.png");
   fs::create_symlink("copy.png", dir_ / "link.png");
   expect_refusal(slvs("render " + kScenarioArg + " --out link.png"), "link.png",

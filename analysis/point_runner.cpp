@@ -1,6 +1,7 @@
 #include <slvs/analysis/point_runner.hpp>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -136,10 +138,25 @@ std::string escape_manifest(std::string_view v) {
   return out;
 }
 
+constexpr std::string_view kManifestHeader =
+    "# slvs point-run manifest: the arguments of the interrupted run";
+
 std::string manifest_text(const std::vector<std::pair<std::string, std::string>>& manifest) {
-  std::string text = "# slvs point-run manifest: the arguments of the interrupted run\n";
+  std::string text(kManifestHeader);
+  text += '\n';
   for (const auto& [key, value] : manifest) text += key + "=" + escape_manifest(value) + "\n";
   return text;
+}
+
+// True when dir/manifest.txt is a regular file starting with the manifest's first line: a
+// journal directory slvs made.
+bool is_journal_directory(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path manifest = dir / "manifest.txt";
+  if (!fs::is_regular_file(fs::symlink_status(manifest, ec))) return false;
+  std::ifstream in(manifest, std::ios::binary);
+  std::string line;
+  return std::getline(in, line) && line == kManifestHeader;
 }
 
 void write_all(int fd, std::string_view text, const fs::path& path) {
@@ -154,36 +171,38 @@ void write_all(int fd, std::string_view text, const fs::path& path) {
 }
 
 // The journal directory of one run, held (flock) while the object lives. Root rank only.
+// An existing directory is used only when it is a journal slvs made (is_journal_directory) or
+// empty; a new one is made complete in a fresh sibling, locked, then renamed into place.
 class Journal {
  public:
   Journal(const fs::path& dir, const PointRunOptions& options, std::size_t count,
           std::vector<std::string>& rows, std::vector<char>& have, std::size_t& loaded)
       : dir_(dir) {
+    const std::string context = "journal directory " + quoted(dir_);
     std::error_code ec;
-    const fs::file_status status = fs::status(dir_, ec);
-    const bool existed = fs::exists(status);
-    if (existed && !fs::is_directory(status))
-      throw AnalysisError("journal directory " + quoted(dir_) + " exists and is not a directory");
-    if (!existed) {
-      fs::create_directories(dir_, ec);
-      if (ec)
-        throw OutputError("journal directory " + quoted(dir_) + ": cannot create (" + ec.message() +
-                          ")");
-    }
-    lock();
-    if (existed && !options.resume)
-      throw AnalysisError("journal directory " + quoted(dir_) +
-                          " holds an interrupted run: rerun with --resume (and the same "
-                          "arguments) to continue it, or delete it");
-    const fs::path manifest = dir_ / "manifest.txt";
-    const std::string expected = manifest_text(options.manifest);
-    const bool continuing = existed && fs::is_regular_file(manifest, ec);
-    if (continuing) {
-      check_manifest(read_text_file(manifest), options.manifest);
+    const fs::file_status status = fs::symlink_status(dir_, ec);
+    if (fs::is_symlink(status))
+      throw AnalysisError(context +
+                          " is a symbolic link; slvs uses only a journal directory it made: "
+                          "move it away or choose another --out");
+    if (fs::exists(status) && !fs::is_directory(status))
+      throw AnalysisError(context + " exists and is not a directory");
+    const bool existed = fs::is_directory(status) && !fs::is_empty(dir_, ec);
+    if (existed) {
+      if (!is_journal_directory(dir_))
+        throw AnalysisError(context +
+                            " exists and is not an slvs journal (no slvs manifest.txt); slvs "
+                            "does not delete what it did not write: move it away or choose "
+                            "another --out");
+      lock(dir_);
+      if (!options.resume)
+        throw AnalysisError(context +
+                            " holds an interrupted run: rerun with --resume (and the same "
+                            "arguments) to continue it, or delete it");
+      check_manifest(read_text_file(dir_ / "manifest.txt"), options.manifest);
       loaded = load(count, rows, have);
     } else {
-      write_file_atomic(manifest, expected);
-      write_file_atomic(journal_path(), "");
+      create(options);
     }
     fd_ = ::open(journal_path().c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
@@ -204,8 +223,9 @@ class Journal {
  private:
   fs::path journal_path() const { return dir_ / "journal.csv"; }
 
-  void lock() {
-    const fs::path path = dir_ / "lock";
+  // Locks dir/lock (created if missing). The lock follows the file when dir is renamed.
+  void lock(const fs::path& dir) {
+    const fs::path path = dir / "lock";
     lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (lock_fd_ < 0)
       throw OutputError("journal lock " + quoted(path) + ": cannot open (" + errno_text() + ")");
@@ -214,6 +234,30 @@ class Journal {
         throw AnalysisError("journal directory " + quoted(dir_) +
                             " is in use by another running process");
       throw OutputError("journal lock " + quoted(path) + ": " + errno_text());
+    }
+  }
+
+  // A new journal: manifest, empty journal and held lock in a fresh sibling, renamed onto dir_
+  // (absent or empty), so that dir_ never holds a partial journal.
+  void create(const PointRunOptions& options) {
+    const std::string context = "journal directory " + quoted(dir_);
+    std::error_code ec;
+    fs::create_directories(dir_.parent_path(), ec);
+    if (ec) throw OutputError(context + ": cannot create its parent (" + ec.message() + ")");
+    const fs::path staging = create_temporary_directory(dir_);
+    try {
+      write_file_atomic(staging / "manifest.txt", manifest_text(options.manifest));
+      write_file_atomic(staging / "journal.csv", "");
+      lock(staging);
+      fs::rename(staging, dir_, ec);  // replaces at most an empty directory
+      if (ec)
+        throw AnalysisError(
+            context + " appeared while this run was starting (another run?): " + ec.message());
+    } catch (...) {
+      if (lock_fd_ >= 0) ::close(lock_fd_);
+      lock_fd_ = -1;
+      fs::remove_all(staging, ec);  // made above
+      throw;
     }
   }
 
@@ -338,6 +382,66 @@ class Progress {
   double interval_;
   std::size_t total_, already_;
   Clock::time_point start_, last_;
+};
+
+// ----------------------------------------------------------------------------- fault injection
+
+// Testing only (point_runner.hpp, docs/analysis.md section 5): a crash or a pause at a known
+// point of a journaled run, read from the environment of the root rank.
+class FaultInjection {
+ public:
+  static FaultInjection from_environment() {
+    FaultInjection f;
+    f.kill_after_ = positive("SLVS_FAULT_KILL_AFTER_POINTS");
+    f.pause_after_ = positive("SLVS_FAULT_PAUSE_AFTER_POINTS");
+    if (f.pause_after_ > 0) {
+      const char* name = "SLVS_FAULT_PAUSE_FDS";
+      const char* v = std::getenv(name);
+      const std::string text = v != nullptr ? v : "";
+      const auto comma = text.find(',');
+      if (comma == std::string::npos || !descriptor(text.substr(0, comma), f.ready_fd_) ||
+          !descriptor(text.substr(comma + 1), f.resume_fd_))
+        throw AnalysisError(std::string(name) + ": expected two open file descriptors W,R, got '" +
+                            text + "'");
+    }
+    return f;
+  }
+
+  // Called with the number of points this run has journaled so far (under the journal's lock).
+  void journaled(std::size_t points) {
+    if (pause_after_ > 0 && !paused_ && points >= pause_after_) {
+      paused_ = true;
+      const char byte = 'p';
+      while (::write(ready_fd_, &byte, 1) < 0 && errno == EINTR) {
+      }
+      char answer = 0;
+      while (::read(resume_fd_, &answer, 1) < 0 && errno == EINTR) {
+      }
+    }
+    if (kill_after_ > 0 && points >= kill_after_) ::kill(::getpid(), SIGKILL);
+  }
+
+ private:
+  static std::size_t positive(const char* name) {
+    const char* v = std::getenv(name);
+    if (v == nullptr || *v == '\0') return 0;
+    const std::string_view text(v);
+    std::size_t n = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+    if (ec != std::errc() || end != text.data() + text.size() || n == 0)
+      throw AnalysisError(std::string(name) + ": expected a positive integer, got '" +
+                          std::string(text) + "'");
+    return n;
+  }
+  static bool descriptor(const std::string& text, int& fd) {
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), fd);
+    return ec == std::errc() && end == text.data() + text.size() && fd >= 0 &&
+           ::fcntl(fd, F_GETFD) != -1;
+  }
+
+  std::size_t kill_after_ = 0, pause_after_ = 0;
+  int ready_fd_ = -1, resume_fd_ = -1;
+  bool paused_ = false;
 };
 
 // ----------------------------------------------------------------------------- computing
@@ -590,6 +694,29 @@ const ProcessGroup& process_group() {
   return group;
 }
 
+void run_on_root(const std::function<void()>& action) {
+  const ProcessGroup& group = process_group();
+  if (group.size == 1) return action();
+  std::exception_ptr failure;
+  std::string error;
+  if (group.root()) {
+    try {
+      action();
+    } catch (const std::exception& e) {
+      failure = std::current_exception();
+      error = e.what();
+    } catch (...) {
+      failure = std::current_exception();
+      error = "unknown error";
+    }
+  }
+#ifdef SLVS_HAVE_MPI
+  bcast_string(error, 0);
+#endif
+  if (failure) std::rethrow_exception(failure);
+  if (!error.empty()) throw AnalysisError(error);
+}
+
 // ----------------------------------------------------------------------------- ranges
 
 ParamRange parse_param_range(std::string_view text, std::string_view option, bool count_required) {
@@ -751,8 +878,20 @@ fs::path journal_directory_for(const fs::path& out) {
 }
 
 void remove_journal(const fs::path& journal_dir) {
+  if (!is_journal_directory(journal_dir)) return;  // not a journal slvs made
   std::error_code ec;
-  fs::remove_all(journal_dir, ec);
+  const std::vector<std::string> names{"journal.csv", "lock"};
+  for (const std::string& name : names) fs::remove(journal_dir / name, ec);
+  // Temporary files of an interrupted write_file_atomic: <name>.tmp-<pid>-<n>.
+  std::vector<fs::path> leftovers;
+  for (fs::directory_iterator it(journal_dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    for (const char* prefix : {"journal.csv.tmp-", "manifest.txt.tmp-"})
+      if (name.rfind(prefix, 0) == 0 && it->is_regular_file()) leftovers.push_back(it->path());
+  }
+  for (const fs::path& p : leftovers) fs::remove(p, ec);
+  fs::remove(journal_dir / "manifest.txt", ec);
+  fs::remove(journal_dir, ec);  // only once empty: anything else stays
 }
 
 PointRunResult run_points(std::size_t count, const PointFunction& compute,
@@ -773,12 +912,14 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
   std::vector<std::string> rows;
   std::vector<char> have;
   std::unique_ptr<Journal> journal;
+  FaultInjection fault;
   std::vector<std::size_t> pending;
   std::string error;
   if (group.root()) {
     try {
       rows.resize(count);
       have.assign(count, 0);
+      if (!options.journal_dir.empty()) fault = FaultInjection::from_environment();
       if (!options.journal_dir.empty())
         journal = std::make_unique<Journal>(options.journal_dir, options, count, rows, have,
                                             result.resumed);
@@ -809,6 +950,7 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
       if (journal) journal->append(journal_line(row));
       rows[pending[j]] = std::move(row);
       ++result.computed;
+      if (journal) fault.journaled(result.computed);
       progress.update(++done);
     });
   } else {
@@ -826,7 +968,10 @@ PointRunResult run_points(std::size_t count, const PointFunction& compute,
         ++done;
       };
       const auto flush = [&] {
-        if (journal && !lines.empty()) journal->append(lines);
+        if (journal && !lines.empty()) {
+          journal->append(lines);
+          fault.journaled(done - result.resumed);
+        }
         lines.clear();
         progress.update(done);
       };

@@ -141,7 +141,7 @@ int run(const CertifyCli& cli) {
     throw AnalysisError("--level: must be > 0");
   const std::string out =
       cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-certify";
-  { StagedDirectory probe(out); }  // refuses a bad --out; leaves nothing
+  { StagedDirectory probe(out, "certify"); }  // refuses a bad --out; leaves nothing
 
   ServoCertifyOptions options;
   options.kind = cli.lyapunov == "error" ? CandidateKind::kError : CandidateKind::kQuadratic;
@@ -162,7 +162,7 @@ int run(const CertifyCli& cli) {
 
   const std::string certificate = certificate_json(cert);
   std::vector<std::string> files{"certificate.json", "run.json", "scenario.toml"};
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, "certify");
   write_file_atomic(staged.file("certificate.json"), certificate);
   write_file_atomic(staged.file("run.json"), run_json(r, cert.seconds));
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
@@ -349,9 +349,9 @@ int run_field(const FieldCli& cli) {
   if (!cli.quiet)
     o.progress = [](const std::string& line) { std::cerr << "certify-field: " << line << "\n"; };
   const std::string out = cli.out.empty() ? "results/field-certify" : cli.out;
-  { StagedDirectory probe(out); }
+  { StagedDirectory probe(out, "certify-field"); }
   const PolynomialCertificate cert = certify_polynomial(field, Box(lo, hi), P, center, o);
-  StagedDirectory staged(out);
+  StagedDirectory staged(out, "certify-field");
   write_file_atomic(staged.file("certificate.json"), polynomial_certificate_json(cert));
   write_file_atomic(staged.file("run.json"), run_json(cert.result, cert.seconds));
   staged.commit();

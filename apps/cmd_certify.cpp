@@ -209,6 +209,7 @@ int run(const CertifyCli& cli) {
 struct CheckCli {
   std::string file;
   int threads = 0;
+  int samples = 2;
   bool first_failure = false;
   bool quiet = false;
 };
@@ -219,6 +220,7 @@ int run_check(const CheckCli& cli) {
   o.threads = cli.threads;
   o.progress = !cli.quiet;
   o.stop_at_first_failure = cli.first_failure;
+  o.samples_per_leaf = cli.samples;
   const CheckResult r = check_certificate(text, o);
   std::cout << "check-certificate '" << cli.file << "': " << (r.ok ? "passed" : "FAILED") << " ("
             << (r.system.empty() ? "" : r.system + ", ") << r.shell_leaves << " shell leaves, "
@@ -398,6 +400,10 @@ const CommandRegistration kCheck("check-certificate", [](CLI::App& app) {
   sub->add_option("--threads", cli->threads, "OpenMP threads (default: all cores)")
       ->type_name("T")
       ->check(CLI::Range(1, 4096));
+  sub->add_option("--samples", cli->samples,
+                  "Oracle points per leaf (full-pose simulator; default 2, 0 = none)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 64));
   sub->add_flag("--first-failure", cli->first_failure, "Stop at the first failure");
   sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
   return RegisteredCommand{sub, [cli] { return run_check(*cli); }};

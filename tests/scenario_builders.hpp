@@ -73,6 +73,17 @@ inline Scenario base_scenario(FeatureSetKind features, const SurfaceConfig& surf
   return s;
 }
 
+// The certification tests' scenario: the default plane, the decoupled set with taught s* and L*,
+// the camera starting 0.7 m from the plane.
+inline Scenario decoupled_taught_scenario() {
+  Scenario s;
+  s.task.features = FeatureSetKind::kDecoupled;
+  s.task.desired = DesiredSource::kTaught;
+  s.controller.interaction = InteractionChoice::kDesired;
+  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
+  return s;
+}
+
 // Five non-parallel lasers (explicit layout), for the sets that take any sensor.
 inline SensorConfig explicit_five_lasers() {
   SensorConfig c;

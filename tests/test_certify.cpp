@@ -118,17 +118,10 @@ TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
 #include <slvs/sim/scenario_toml.hpp>
 #include <slvs/sim/simulate.hpp>
 
+#include "scenario_builders.hpp"
+
 namespace slvs {
 namespace {
-
-Scenario decoupled_scenario() {
-  Scenario s;
-  s.task.features = FeatureSetKind::kDecoupled;
-  s.task.desired = DesiredSource::kTaught;
-  s.controller.interaction = InteractionChoice::kDesired;
-  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
-  return s;
-}
 
 std::vector<ServoParameterRange> calibration_box(double focal, double pixels) {
   return {{ServoParameter::kFxScale, 1.0 - focal, 1.0 + focal},
@@ -142,7 +135,7 @@ ServoCertificate certify_box(double focal, double pixels, long work, double leve
   ServoCertifyOptions opt;
   opt.certify.work_budget = work;
   if (level > 0) opt.certify.level = level;
-  return certify_servo(decoupled_scenario(), calibration_box(focal, pixels), opt);
+  return certify_servo(testing::decoupled_taught_scenario(), calibration_box(focal, pixels), opt);
 }
 
 void print(const char* name, const ServoCertificate& cert) {
@@ -244,7 +237,7 @@ TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {
     opt.certify.work_budget = 60'000;
     opt.certify.threads = t + 1;
     const ServoCertificate cert =
-        certify_servo(decoupled_scenario(), calibration_box(0.01, 1.0), opt);
+        certify_servo(testing::decoupled_taught_scenario(), calibration_box(0.01, 1.0), opt);
     results[t] = cert.result;
     certificates[t] = certificate_json(cert);
     ASSERT_EQ(results[t].verdict, "certified") << results[t].detail;
@@ -286,7 +279,7 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
       do {
         for (int i = 0; i < 3; ++i) x(i) = root.lo(i) + u(rng) * (root.hi(i) - root.lo(i));
       } while ((x - xs).dot(P * (x - xs)) > c);
-      Scenario s = decoupled_scenario();
+      Scenario s = testing::decoupled_taught_scenario();
       s.simulation.mode = SimulationMode::kContinuous;
       s.simulation.t_final = 40.0;  // from |e| ~ 0.05 to 1e-6 at a rate ~ the gain
       s.simulation.rtol = 1e-7;

@@ -13,11 +13,16 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <slvs/analysis/certify_check.hpp>
 #include <slvs/analysis/certify_polynomial.hpp>
 #include <slvs/analysis/certify_servo.hpp>
+#include <slvs/analysis/interval.hpp>
 #include <slvs/sim/scenario_toml.hpp>
+
+#include "scenario_builders.hpp"
 
 namespace slvs {
 namespace {
@@ -262,15 +267,6 @@ TEST(CheckerKnownAnswers, ParriloCertifiedCheckedAndRejectedAt7_2) {
 
 // ---- the servo loop ---------------------------------------------------------------------------
 
-Scenario decoupled_scenario() {
-  Scenario s;
-  s.task.features = FeatureSetKind::kDecoupled;
-  s.task.desired = DesiredSource::kTaught;
-  s.controller.interaction = InteractionChoice::kDesired;
-  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
-  return s;
-}
-
 // fx_scale in [0.999, 1.001] at c = 0.0005: with eps = c / 5 fixed the shell proves the ring
 // eps <= V <= c (decrease leaves) and the local tree {V <= eps}; with eps free the level set rule
 // grows it to c and the local tree proves everything.
@@ -279,8 +275,8 @@ json servo_certificate(bool with_shell) {
   o.certify.level = 0.0005;
   if (with_shell) o.certify.eps = 0.0001;
   o.certify.work_budget = 2'000'000;
-  const ServoCertificate cert =
-      certify_servo(decoupled_scenario(), {{ServoParameter::kFxScale, 0.999, 1.001}}, o);
+  const ServoCertificate cert = certify_servo(testing::decoupled_taught_scenario(),
+                                              {{ServoParameter::kFxScale, 0.999, 1.001}}, o);
   EXPECT_EQ(cert.result.verdict, "certified") << cert.result.detail;
   return json::parse(certificate_json(cert));
 }
@@ -510,6 +506,18 @@ TEST_F(CheckerServo, UnstableLoopIsAcceptedOnlyWithoutTheDefinitenessTest) {
   CheckOptions off;
   off.skip_definiteness_test = true;
   EXPECT_TRUE(accepted(forged, off)) << last_failure;
+}
+
+// Directed rounding is honoured on every thread a proof may run on (the certifier runs the same
+// self-test on each of its workers first and refuses to certify otherwise).
+TEST(Rounding, SelfTestPassesOnEveryThread) {
+  std::vector<std::string> results(3, "not run");
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 3; ++t)
+    threads.emplace_back([&results, t] { results[t] = directed_rounding_self_test(); });
+  for (auto& t : threads) t.join();
+  for (const std::string& r : results) EXPECT_EQ(r, "");
+  EXPECT_EQ(directed_rounding_self_test(), "");
 }
 
 }  // namespace

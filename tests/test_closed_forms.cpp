@@ -1,4 +1,4 @@
-// MODEL.md section 7, items 1, 2, 3 and 5, against CVODE at rtol 1e-10 (closed forms to 1e-6),
+// docs/math.md section 7, items 1, 2, 3 and 5, against CVODE at rtol 1e-10 (closed forms to 1e-6),
 // plus the agreement of the full-pose and reduced planar plants, and of discrete and
 // continuous time as the period shrinks.
 #include <gtest/gtest.h>
@@ -166,9 +166,8 @@ TEST(ClosedForms, RobustSetHasZeroFinalTiltUnderMisalignment) {
   }
 }
 
-// A laser direction error u_x/u_z shifts every spot like a principal-point offset delta; the
-// decoupled set then settles where L/Z1 - L/Z3 = -2 delta, a tilt of about delta Z^2 / L^2 rad:
-// 0.1 deg of cross rotation (delta = 1.7e-3) gives about 2 deg at Z = 0.6, L = 0.1.
+// Points and decoupled are biased by a misalignment (the decoupled bias is pinned by the next
+// test and by Equilibrium.MisalignmentSeparatesConvergedBiasedAndStalled).
 TEST(ClosedForms, PointsAndDecoupledAreBiasedByMisalignment) {
   const Eigen::Vector3d rot(0.1, 0.05, 0.0), trans(0.002, 0.0, 0.0);
   for (FeatureSetKind f :
@@ -189,6 +188,33 @@ TEST(ClosedForms, PointsAndDecoupledAreBiasedByMisalignment) {
       EXPECT_LT(r.summary.final_tilt_deg, 1e-6);
     else
       EXPECT_GT(r.summary.final_tilt_deg, 0.5) << to_string(f);
+  }
+}
+
+// Item 5, the decoupled bias: a laser direction error u_x/u_z = delta = tan(phi) (the cross
+// rotated by phi about y) shifts every spot like a principal-point offset delta; s* from the
+// model, the decoupled set settles where 1/x1 + 1/x3 = 0 with x1 = L/Z1 + delta,
+// x3 = -L/Z3 + delta, i.e. L/Z1 - L/Z3 = -2 delta: Z1 - Z3 = 2 delta Z^2 / L, a tilt
+// alpha = (Z1 - Z3)/(2L) = delta Z^2 / L^2 to first order. 0.1 deg at Z* = 0.6 m, L = 0.1 m:
+// delta = 1.745e-3, alpha = 0.0628, 3.595 deg (not 2 deg). The next order is -(delta Z / L)^2
+// relative (solving the exact equations gives 3.5949 deg, 1.1e-4 below); the tolerance is twice
+// that. The simulation stops at |e| < 1e-10, which moves the tilt by less than 1e-7 deg.
+TEST(ClosedForms, DecoupledTiltUnderCrossRotationIsDeltaZSquaredOverLSquared) {
+  for (const double phi_deg : {0.1, 0.2}) {
+    Scenario s = misaligned(FeatureSetKind::kDecoupled, Eigen::Vector3d(0.0, phi_deg, 0.0),
+                            Eigen::Vector3d::Zero(), 0.0, 0.0);
+    s.task.initial_rotation_deg = Eigen::Vector3d(10.0, -8.0, 0.0);
+    const SimulationResult r = simulate(build_servo_system(s), {PlantKind::kFullPose, false});
+    ASSERT_TRUE(r.summary.converged) << r.summary.reason;
+    const double L = s.sensor.half_width, Z = s.task.desired_depth;
+    const double delta = std::tan(phi_deg * kDegToRad);
+    const double first_order_deg = std::atan(delta * Z * Z / (L * L)) / kDegToRad;
+    const double second_order = (delta * Z / L) * (delta * Z / L);
+    EXPECT_NEAR(r.summary.final_tilt_deg, first_order_deg, 2 * second_order * first_order_deg)
+        << "phi = " << phi_deg << " deg";
+    if (phi_deg == 0.1) {
+      EXPECT_NEAR(first_order_deg, 3.595, 5e-4);  // the number docs/math.md gives
+    }
   }
 }
 

@@ -1,7 +1,8 @@
-// Equilibria and local stability (analysis/), including MODEL.md section 7 items 4 (hand-eye
+// Equilibria and local stability (analysis/), including docs/math.md section 7 items 4 (hand-eye
 // rotation error) and 6 (curvature), and the stall of the 8-coordinate points set.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include <slvs/analysis/stability.hpp>
@@ -30,8 +31,8 @@ Analysis analyse(const Scenario& s) {
   return a;
 }
 
-// Perfect conditions, decoupled + L*: the root is the goal and J = -lambda I (MODEL.md 7.1 at
-// w = 0: tilt block I + w w' = I, depth row (alpha gamma, beta gamma, 1) = (0, 0, 1)).
+// Perfect conditions, decoupled + L*: the root is the goal and J = -lambda I (docs/math.md 7.1
+// at w = 0: tilt block I + w w' = I, depth row (alpha gamma, beta gamma, 1) = (0, 0, 1)).
 TEST(Equilibrium, PerfectDecoupledIsTheGoalWithEigenvaluesMinusLambda) {
   Scenario s = base();
   s.controller.gain = 0.7;
@@ -52,8 +53,8 @@ TEST(Equilibrium, PerfectDecoupledIsTheGoalWithEigenvaluesMinusLambda) {
   EXPECT_LT(a.st.jacobian_check_error, 1e-7);
 }
 
-// Focal error k, s* from the model: the root is the parallel plane at k Z* (MODEL.md 7.3); for the
-// decoupled set with L*, s~ = s / k, so J = -(lambda / k) I.
+// Focal error k, s* from the model: the root is the parallel plane at k Z* (docs/math.md 7.3); for
+// the decoupled set with L*, s~ = s / k, so J = -(lambda / k) I.
 TEST(Equilibrium, FocalErrorMovesTheRootToKTimesTheDepth) {
   for (double k : {0.7, 1.3}) {
     Scenario s = base();
@@ -69,9 +70,51 @@ TEST(Equilibrium, FocalErrorMovesTheRootToKTimesTheDepth) {
   }
 }
 
+// The plane (alpha, beta, gamma) where the decoupled features of the cross misaligned by the
+// rotation vector rot_deg and the translation t equal s* = (0, 0, Z*) (s* from the model), solved
+// here from the closed forms alone, independently of the toolkit's code: the true laser k
+// (origin R O_k + t, direction R e_z) meets Z = a X + b Y + g at
+// mu = (a O_x + b O_y + g - O_z) / (u_z - a u_x - b u_y), its image is (X/Z, Y/Z), and
+// s = ((1/x1 + 1/x3)/2, (1/y2 + 1/y4)/2, (L/4)(1/x1 - 1/x3 + 1/y2 - 1/y4)) (docs/math.md
+// section 5). Newton's method with a central-difference Jacobian, to steps below 1e-15.
+Eigen::Vector3d decoupled_misaligned_root(const Eigen::Vector3d& rot_deg, const Eigen::Vector3d& t,
+                                          double L, double Zs) {
+  const double angle = rot_deg.norm() * kDegToRad;
+  const Eigen::Matrix3d R = angle > 0
+                                ? Eigen::AngleAxisd(angle, rot_deg.normalized()).toRotationMatrix()
+                                : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d origins[4] = {{L, 0, 0}, {0, L, 0}, {-L, 0, 0}, {0, -L, 0}};
+  const Eigen::Vector3d u = R * Eigen::Vector3d::UnitZ();
+  auto residual = [&](const Eigen::Vector3d& x) {
+    double inv[4];
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d O = R * origins[k] + t;
+      const double mu =
+          (x(0) * O.x() + x(1) * O.y() + x(2) - O.z()) / (u.z() - x(0) * u.x() - x(1) * u.y());
+      const Eigen::Vector3d P = O + mu * u;
+      inv[k] = k % 2 == 0 ? P.z() / P.x() : P.z() / P.y();  // 1/x1, 1/y2, 1/x3, 1/y4
+    }
+    return Eigen::Vector3d((inv[0] + inv[2]) / 2, (inv[1] + inv[3]) / 2,
+                           L / 4 * (inv[0] - inv[2] + inv[1] - inv[3]) - Zs);
+  };
+  Eigen::Vector3d x(0, 0, Zs);
+  for (int it = 0; it < 50; ++it) {
+    Eigen::Matrix3d J;
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d h = 1e-7 * Eigen::Vector3d::Unit(j);
+      J.col(j) = (residual(x + h) - residual(x - h)) / 2e-7;
+    }
+    const Eigen::Vector3d step = J.partialPivLu().solve(residual(x));
+    x -= step;
+    if (step.norm() < 1e-15) break;
+  }
+  return x;
+}
+
 // Under a small misalignment with s* from the model: robust cancels e at zero tilt; decoupled
-// cancels e at a tilt (about delta Z^2/L^2, docs/math.md); the 8-coordinate points set cannot
-// cancel e and stalls where L*^+ e = 0 with e != 0 - a different outcome, reported as such.
+// cancels e at a tilt (about delta Z^2/L^2 + t Z/L^2, docs/math.md section 7 item 5); the
+// 8-coordinate points set cannot cancel e and stalls where L*^+ e = 0 with e != 0 - a different
+// outcome, reported as such.
 TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
   Scenario s = base();
   s.task.desired = DesiredSource::kModel;
@@ -86,10 +129,20 @@ TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
   const Analysis decoupled = analyse(s);
   ASSERT_TRUE(decoupled.eq.found);
   EXPECT_EQ(decoupled.eq.kind, "converged");
-  // The rotation about y shifts the spots like delta = tan(0.05 deg): a tilt of about
-  // delta Z^2 / L^2 ~ 2 deg from it, more from the rotation about x; 9.3 deg here.
-  EXPECT_GT(decoupled.eq.tilt_deg, 5.0);
-  EXPECT_LT(decoupled.eq.tilt_deg, 15.0);
+  // To first order (docs/math.md section 7 item 5) the rotation about y shifts the x spots like
+  // delta_y = tan(0.05 deg) and the 2 mm offset reads as a depth difference: alpha =
+  // (Z^2 delta_y + Z t_x) / L^2 = 0.0314 + 0.12, and the rotation about x gives beta =
+  // -Z^2 tan(0.1 deg) / L^2 = -0.0628: a tilt of 9.310 deg. The exact root is 9.308 deg. The
+  // planar Newton stops at steps below 1e-11 (EquilibriumOptions), so its plane agrees with
+  // the independent root to 1e-9 and its tilt to 1e-7 deg.
+  const Eigen::Vector3d root = decoupled_misaligned_root(
+      s.errors.sensor_rotation_deg, s.errors.sensor_translation, 0.1, s.task.desired_depth);
+  const double root_tilt_deg = std::atan(std::hypot(root(0), root(1))) / kDegToRad;
+  EXPECT_NEAR(root_tilt_deg, 9.308, 5e-4);  // the number the derivation gives
+  EXPECT_NEAR(decoupled.eq.plane.alpha, root(0), 1e-9);
+  EXPECT_NEAR(decoupled.eq.plane.beta, root(1), 1e-9);
+  EXPECT_NEAR(decoupled.eq.plane.gamma, root(2), 1e-9);
+  EXPECT_NEAR(decoupled.eq.tilt_deg, root_tilt_deg, 1e-7);
   s.task.features = FeatureSetKind::kPoints;
   const Analysis points = analyse(s);
   ASSERT_TRUE(points.eq.found);
@@ -99,7 +152,7 @@ TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
   EXPECT_EQ(points.st.verdict, "stable");  // a stable stall: the loop really ends there
 }
 
-// MODEL.md 7.4: a hand-eye rotation phi about the optical axis turns the tilt block of the
+// docs/math.md 7.4: a hand-eye rotation phi about the optical axis turns the tilt block of the
 // linearisation into -lambda Rot(phi): eigenvalues -lambda (cos phi +- i sin phi); stable iff
 // phi < 90 deg.
 TEST(Stability, HandEyeRotationNeedsLessThanNinetyDegrees) {
@@ -119,7 +172,7 @@ TEST(Stability, HandEyeRotationNeedsLessThanNinetyDegrees) {
   }
 }
 
-// MODEL.md 7.6: along a section of curvature kappa (> 0 convex) at working distance Z0 the tilt
+// docs/math.md 7.6: along a section of curvature kappa (> 0 convex) at working distance Z0 the tilt
 // gain becomes (1 + kappa Z0): a concave cylinder of radius R is locally stable only if R > Z0.
 // The formula is first order in the spot offset L: the tolerance 2 (L/R)^2 covers the second-order
 // terms (they reach 1.6 (L/R)^2 at R = 0.3 m, L = 0.1 m).
@@ -170,7 +223,7 @@ TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
 namespace slvs {
 namespace {
 
-// MODEL.md 7.6, second half. s* from the model (a plane), 4 epipolar coordinates of the cross:
+// docs/math.md 7.6, second half. s* from the model (a plane), 4 epipolar coordinates of the cross:
 // the null space of L*' is e ~ (1, -1, 1, -1) (spots 1, 3 against 2, 4), which is exactly what a
 // cylinder's curvature across its axis produces, so the loop stalls with e != 0. With the cross at
 // 45 deg to the axis every spot sees the same normal curvature, e ~ (1, 1, 1, 1) is cancelled by a
@@ -222,7 +275,7 @@ TEST(CurvedEquilibria, SphereCancelsOnAContinuumOfPoses) {
   ASSERT_TRUE(eq.found);
   EXPECT_EQ(eq.kind, "converged");
   const Eigen::Vector3d center = s.surface.center;
-  for (const Eigen::Vector3d w :
+  for (const Eigen::Vector3d& w :
        {Eigen::Vector3d(0.17, 0.1, 0.0), Eigen::Vector3d(-0.3, 0.2, 0.5)}) {
     const Eigen::Matrix3d R = so3_exp<double>(w);
     const Pose<double> moved{R * eq.pose.R, center + R * (eq.pose.p - center)};

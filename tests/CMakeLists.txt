@@ -22,3 +22,17 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_taylor.cpp PROPERTI
 # They are also tested over MPFI (the checker's): MPFI's headers and libraries.
 target_include_directories(test_taylor PRIVATE ${SLVS_MPFI_INCLUDE_DIR})
 target_link_libraries(test_taylor PRIVATE ${SLVS_MPFI_LIBRARY} ${SLVS_MPFR_LIBRARY} ${SLVS_GMP_LIBRARY})
+
+# ---- h3-numbers: the Taylor-model oracle and the studies check (self-contained block) ----------
+# test_taylor_oracle: Taylor models over FastInterval need -frounding-math (their contract), and
+# MpfiInterval and the MPFR oracle need MPFI, MPFR and GMP.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_taylor_oracle.cpp
+                            PROPERTIES COMPILE_OPTIONS -frounding-math)
+target_include_directories(test_taylor_oracle PRIVATE ${SLVS_MPFI_INCLUDE_DIR})
+target_link_libraries(test_taylor_oracle PRIVATE ${SLVS_MPFI_LIBRARY} ${SLVS_MPFR_LIBRARY}
+                                                 ${SLVS_GMP_LIBRARY})
+# The quick studies of results/ re-run and compared with the committed numbers
+# (scripts/check_studies.sh --quick: demo, the robustness sweeps, the cheap layout runs).
+add_test(NAME CheckQuickStudies
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_studies.sh --quick ${PROJECT_BINARY_DIR})
+set_tests_properties(CheckQuickStudies PROPERTIES TIMEOUT 600)

@@ -15,10 +15,12 @@
 //
 // Tolerance of the rate: the step h = 1e-4 / |v| moves the pose by a screw of norm d = 1e-4
 // whatever |v|. The central difference then errs by d^2 |x'''| |v| / 6 (x''' the third derivative
-// along the unit screw: below 10 at these states, where 1 + alpha^2 + beta^2 < 1.1 and
-// gamma < 0.7) plus the rounding eps |x| / h = eps |x| |v| / d: below 2e-8 |v| + 1e-12 |v|. The
-// bound asserted is 1e-7 |v| (the rate itself is L_abg v, of the order of |v|: a formula error
-// changes it by a fraction of itself, far above 1e-7 at these states). e is compared to 1e-12
+// along the unit screw, of order 1 at these states: |alpha|, |beta| < 0.15, gamma < 0.7) plus the
+// rounding eps |x| / h = eps |x| |v| / d, i.e. about 2e-9 |x'''| |v| + 1e-12 |v|; the worst
+// measured is 3.6e-9 |v| (|x'''| ~ 2). The bound asserted is 1e-7 |v| (the rate itself is
+// L_abg v, of the order of |v|: a formula error changes it by a fraction of itself, far above
+// 1e-7 at these states; using v_command instead of v_applied, i.e. forgetting the 10 deg
+// hand-eye rotation, fails every case). e is compared to 1e-12
 // (the same arithmetic in another order: roundings only).
 #include <gtest/gtest.h>
 

@@ -517,6 +517,8 @@ struct Falsifier {
   }
 
   // Smallest V with (kind == decrease) dV/dt >= 0, V >= floor, or (validity) margin <= 0, from z0.
+  long points_evaluated = 0;  // by local_search
+
   std::optional<Counterexample> local_search(const Eigen::VectorXd& z0, bool decrease,
                                              long evaluations) {
     solvers::NloptProblem np;
@@ -526,6 +528,7 @@ struct Falsifier {
     np.constraints = decrease ? 2 : 1;
     np.function = [&](const std::vector<double>& x, bool, solvers::NloptEvaluation& out) {
       const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x.data(), D);
+      ++points_evaluated;
       const CertificationProblem::Point pt = problem.point(z);
       out.f = pt.V;
       if (decrease) {
@@ -955,7 +958,8 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
   const std::string budget_name = by_work ? "work budget" : "time budget";
   long shell_work_before = 0;  // shell boxes of the rungs already run
   const auto work_used = [&] {
-    return res.stats.local_boxes + shell_work_before + res.stats.shell_boxes;
+    return res.stats.local_boxes + shell_work_before + res.stats.shell_boxes +
+           res.stats.search_points;
   };
   const auto cost_now = [&]() -> double {
     return by_work ? double(work_used()) : seconds_since(t0);
@@ -1276,6 +1280,7 @@ CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) 
               fz.floor = eps;
               if (auto better = fz.local_search(b.mid(), cx.kind == "decrease", 200))
                 if (better->V < v_cex) cx = *better, v_cex = better->V;
+              res.stats.search_points += fz.points_evaluated;
             }
             res.counterexamples.push_back(cx);
             cut(v_cex * (1.0 - opt.level_margin),

@@ -161,9 +161,14 @@ struct CertifyOptions {
   std::optional<double> eps;    // inner level; else the largest that (b) accepts
   double budget_seconds = 60.0;
   // > 0: a work budget instead of the time budget (which is then ignored): the boxes the local
-  // check and the branch and bound may evaluate, summed over every phase and rung. The result,
+  // check and the branch and bound may evaluate, and the points of the local searches that
+  // refine a counterexample met at a box centre (each counted as a box), summed over every
+  // phase and rung. The result,
   // and so the certificate, then depends only on the inputs (the same at any thread count, on
-  // any machine); the eps growth predicts each try's work instead of its time.
+  // any machine); the eps growth predicts each try's work instead of its time. Not counted: the
+  // falsification (seeded, fixed size), the parameter partition (bounded by
+  // max_parameter_cells), and the rung at c = eps of the level set rule, where V alone decides
+  // (bounded by max_boxes), so stats.work may exceed the budget by that rung.
   long work_budget = 0;
   double level_margin = 1e-2;        // start this far (relatively) below the falsification bound
   double min_relative_width = 1e-6;  // boxes are not split below this fraction of the root
@@ -221,7 +226,8 @@ struct CertifyStats {
   long parameter_cells = 1;  // leaves of the parameter partition
   double seconds_parameter_partition = 0.0;
   bool timed_out = false;  // the budget (time or work) ended a phase
-  long work = 0;           // local and shell boxes evaluated, every phase and rung
+  long work = 0;           // local and shell boxes and search points, every phase and rung
+  long search_points = 0;  // points of the local searches after counterexamples at box centres
   long work_budget = 0;    // CertifyOptions::work_budget (0: a time budget)
   int max_depth = 0;
   int threads = 1, batch = 1;  // of the branch and bound

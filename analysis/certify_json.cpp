@@ -60,6 +60,7 @@ void put_result(json& out, const CertifyResult& r) {
       {"shell_boxes_evaluated", r.stats.shell_boxes},
       {"local_boxes_evaluated", r.stats.local_boxes},
       {"work", r.stats.work},
+      {"search_points", r.stats.search_points},
       {"work_budget", r.stats.work_budget > 0 ? json(r.stats.work_budget) : json(nullptr)},
       {"leaves", r.stats.leaves},
       {"outside", r.stats.outside},

@@ -6,7 +6,7 @@
 //   "stalled":   e != 0 but L_hat^+ e = 0 (a local minimum of the task, not its goal).
 //
 // Planar surface, laser features: Newton's method on the reduced planar model
-// x = (alpha, beta, gamma) (the true plane in the camera frame; MODEL.md section 3), with the
+// x = (alpha, beta, gamma) (the true plane in the camera frame; docs/math.md section 8), with the
 // analytic Jacobian d(dx/dt)/dx obtained by forward-mode autodiff through the model code.
 // With the plane DOF, L_abg restricted to (Vz, Wx, Wy) has determinant -(1 + alpha^2 + beta^2),
 // so dx/dt = 0 exactly when the commanded screw vanishes. The root is then checked on the

@@ -282,6 +282,13 @@ ServoIntervalModel::ServoIntervalModel(const Scenario& scenario,
   for (int i = 0; i < kSlots; ++i) im.nominal_slots(i) = nominal_slot(scenario, i);
 
   im.c = loop_constants(im.sys, ctl.interaction, scenario.task.desired == DesiredSource::kTaught);
+  // With every DOF controlled and more than 3 features, applied_screw's normal equations are
+  // singular on a plane (L has rank 3), where the controller uses the minimum-norm pseudo-inverse
+  // (tests/test_loop_formulas.cpp, DISABLED_PointsWithAllDof).
+  if (!im.c.plane_dof && im.c.n_e > 3)
+    throw ServoError(
+        "controller.dof: \"all\" with more than 3 features is not supported by the certifier "
+        "(the reduced loop's least-squares solve is singular on a plane)");
 }
 
 ServoIntervalModel::~ServoIntervalModel() = default;

@@ -101,6 +101,16 @@ class ServoChecked final : public CheckedSystem {
   }
 
   Sample sample(const Eigen::VectorXd& z) override;
+  // What the loop's formulas get wrong for this system, or "": with every DOF controlled and more
+  // than 3 features, applied_screw solves normal equations that are singular on a plane (L has
+  // rank 3 there) where the controller uses the minimum-norm pseudo-inverse
+  // (tests/test_loop_formulas.cpp, DISABLED_PointsWithAllDof).
+  std::string formula_refusal() const {
+    if (!c_.plane_dof && c_.n_e > 3)
+      return "controller.dof: \"all\" with more than 3 features (the reduced loop's least-squares "
+             "solve is singular on a plane)";
+    return "";
+  }
   std::vector<std::string> check_equilibrium(const std::vector<CBox>& cells) override;
 
  private:
@@ -473,11 +483,18 @@ std::unique_ptr<CheckedSystem> make_servo_system(const json& j, const CheckOptio
   const json& cand = field(j, "candidate", "");
   Quadratic V{matrix_of(field(cand, "P", "candidate."), "candidate.P", 3, 3),
               vector_of(field(cand, "center", "candidate."), "candidate.center", 3)};
+  std::unique_ptr<ServoChecked> checked;
   try {
-    return std::make_unique<ServoChecked>(scenario, keys, V, options.stage_subdivisions);
+    checked = std::make_unique<ServoChecked>(scenario, keys, V, options.stage_subdivisions);
   } catch (const ServoError& e) {
     bad(std::string("scenario_toml: ") + e.what());
   }
+  const std::string wrong = checked->formula_refusal();
+  if (!wrong.empty()) {
+    refusals.push_back(wrong + " (the certified loop does not represent it)");
+    return nullptr;
+  }
+  return checked;
 }
 
 }  // namespace check

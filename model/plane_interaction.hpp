@@ -1,4 +1,4 @@
-// The plane in the camera frame and how it moves (MODEL.md section 3).
+// The plane in the camera frame and how it moves (docs/math.md sections 4 and 8).
 //   Normal form  n . P + D = 0 (|n| = 1):  dn/dt = n x W,  dD/dt = n . V.
 //   Depth form   Z = alpha X + beta Y + gamma, alpha = -A/C, beta = -B/C, gamma = -D/C
 //   with n = (A, B, C), C != 0. d(alpha, beta, gamma)/dt = L_abg v with the polynomial

@@ -1,5 +1,5 @@
 // Laser spots: where each laser's ray meets the surface, seen by the camera; and how a spot moves
-// when the camera moves with screw v = (V, W) (both in the camera frame, MODEL.md sections 2-3).
+// when the camera moves with screw v = (V, W) (both in the camera frame, docs/math.md sections 1 and 4).
 //
 // All quantities are in the camera frame C. The surface must already be expressed in C
 // (pulled_back(surface_world, pose)).

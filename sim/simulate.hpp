@@ -5,7 +5,7 @@
 //                dp/dt = R V, dq/dt = q * (0, W) / 2  (=> dR/dt = R [W]x), (V, W) the applied
 //                screw.
 //   planar       state (alpha, beta, gamma): the true plane Z = alpha X + beta Y + gamma in the
-//                camera frame, d/dt = L_abg(state) v (MODEL.md section 3). Laser tasks on a
+//                camera frame, d/dt = L_abg(state) v (docs/math.md section 8). Laser tasks on a
 //                plane only; it ignores where on the plane the camera is.
 // Modes:
 //   continuous   CVODE (Adams, dense Newton) with events: converged (|s - s*| = tolerance),

@@ -213,17 +213,17 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
   }
 }
 
-// The budget also bounds the local check: on the target box its eps search takes about 490k
-// boxes, and with a work budget of 2,000 the run stops there and says so, after the same work
-// on any machine.
+// The budget also bounds the local check: on the target box its first proof (eps = 1e-4 c)
+// needs a box per parameter cell (about 700 cells) and more, and with a work budget of 200 boxes
+// the run stops there and says so, after the same work on any machine.
 TEST(CertifyServo, TheBudgetBoundsTheLocalCheck) {
-  const ServoCertificate cert = certify_box(0.1, 10.0, 2000);
+  const ServoCertificate cert = certify_box(0.1, 10.0, 200);
   EXPECT_EQ(cert.result.verdict, "failed");
   EXPECT_NE(cert.result.detail.find("work budget ended in the local stability check"),
             std::string::npos)
       << cert.result.detail;
-  EXPECT_GT(cert.result.stats.work, 2000);
-  EXPECT_LE(cert.result.stats.work, 2000 + 32);  // checked once per batch of 32 boxes
+  EXPECT_GT(cert.result.stats.work, 200);
+  EXPECT_LE(cert.result.stats.work, 200 + 32);  // checked once per batch of 32 boxes
 }
 
 // The branch and bound evaluates batches in parallel and decides them in order: with a work

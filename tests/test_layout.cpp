@@ -86,7 +86,7 @@ TEST(Layout, NominalCrossTermsMatchTheClosedForms) {
 }
 
 // convergence on the cross with plane3d features and L*: in perfect conditions s = (alpha, beta,
-// gamma) exactly, as the decoupled set, so MODEL.md 7.1 gives the trajectory in closed form:
+// gamma) exactly, as the decoupled set, so docs/math.md 7.1 gives the trajectory in closed form:
 // sin(theta(t)) = sin(theta0) e^{-lambda t}, gamma(t) = Z* + (r/r0)(gamma0 - Z*) + Z* r (theta -
 // theta0), r = tan(theta). Each start (tilt 20 deg, depth gamma0 = Zmin or Zmax) costs
 // (theta_T / theta0 + |gamma_T - Z*| / |gamma0 - Z*|) / 2 at T = 3 / lambda.

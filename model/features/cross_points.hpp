@@ -1,4 +1,4 @@
-// Shared helpers of the feature sets defined on the four-laser cross (MODEL.md section 4).
+// Shared helpers of the feature sets defined on the four-laser cross (docs/math.md section 5).
 // Image points are ordered as the nominal cross: p1 on +x, p2 on +y, p3 on -x, p4 on -y.
 // Jacobians are with respect to the stacked vector (x1, y1, x2, y2, x3, y3, x4, y4).
 #pragma once

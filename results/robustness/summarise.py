@@ -84,7 +84,7 @@ def curvature_table(directory):
     with open(path, encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     lines = ["### Curvature limit: concave cylinder, R = 0.5 m", "",
-             "MODEL.md 7.6 predicts the tilt gain across the axis 1 + kappa Z0 = 1 - Z0 / R.", "",
+             "docs/math.md 7.6 predicts the tilt gain across the axis 1 + kappa Z0 = 1 - Z0 / R.", "",
              "| Z0 (m) | equilibrium | max Re eig(J) | predicted -(1 - Z0/R) | verdict | simulation |",
              "|---|---|---|---|---|---|"]
     for r in rows:

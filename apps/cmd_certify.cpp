@@ -257,6 +257,7 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
                   "Work budget: boxes evaluated in all (instead of --budget); the certificate "
                   "then depends only on the inputs")
       ->type_name("N")
+      ->check(CLI::Range(1L, 1000000000000L))
       ->excludes(cli->budget_option);
   cli->level_option =
       sub->add_option("--level", cli->level,
@@ -379,6 +380,7 @@ const CommandRegistration kCertifyField("certify-field", [](CLI::App& app) {
                      ->type_name("SECONDS");
   sub->add_option("--max-boxes", cli->max_boxes, "Work budget: boxes evaluated in all")
       ->type_name("N")
+      ->check(CLI::Range(1L, 1000000000000L))
       ->excludes(budget);
   cli->level_option =
       sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");

@@ -458,6 +458,9 @@ void check_finite_vector(const std::string& key, const Vector& v) {
 // bit for bit, so that validating twice (e.g. write + read) changes nothing.
 void check_direction(const std::string& key, Eigen::Vector3d& v) {
   check_finite_vector(key, v);
+  // |v|^2 overflows for elements above ~1e154 (the norm is then inf and v / inf = 0): scale by
+  // the largest |element| first (exact for every other vector, which is left as it was).
+  if (std::isinf(v.norm())) v /= v.cwiseAbs().maxCoeff();
   const double norm = v.norm();
   if (!(norm > 1e-12)) fail(key, "must be a non-zero vector, got " + format_vector(v, false));
   if (std::abs(norm - 1.0) > 8.0 * std::numeric_limits<double>::epsilon()) v /= norm;
@@ -515,7 +518,10 @@ void validate_scenario(Scenario& s) {
       }
     }
   }
-  const Eigen::Matrix3d symmetric = 0.5 * (f.Q + f.Q.transpose());
+  Eigen::Matrix3d symmetric = 0.5 * (f.Q + f.Q.transpose());
+  // Q + Q' overflows for elements above ~9e307: halve first there (elsewhere the sum is exact
+  // and halving first could round subnormal elements).
+  if (!symmetric.allFinite()) symmetric = 0.5 * f.Q + 0.5 * f.Q.transpose();
   f.Q = symmetric;
   check_finite_vector("surface.q", f.q);
   check_finite("surface.q0", f.q0);

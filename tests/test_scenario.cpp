@@ -715,6 +715,34 @@ max_steps = 1
   EXPECT_EQ(q.surface.Q(0, 1), q.surface.Q(1, 0));
 }
 
+// Found with the round-trip check of the scenario fuzzer (tests/fuzz/regressions/scenario/,
+// docs/testing.md): finite elements whose squares or sums overflow were accepted and turned into
+// a zero direction or an infinite Q, which the written file then failed to read back.
+TEST(ScenarioValidation, HugeFiniteDirectionsAndQuadricsStayFinite) {
+  Scenario s = parse_scenario("[surface]\nnormal = [0, 0, 1e200]");
+  EXPECT_EQ(s.surface.normal, Eigen::Vector3d(0, 0, 1));
+  s = parse_scenario("[surface]\nnormal = [-1e300, 1e300, 0]");
+  EXPECT_NEAR(s.surface.normal[0], -std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(s.surface.normal[1], std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(s.surface.normal[2], 0.0);
+  s = parse_scenario(
+      "[sensor]\nlayout = \"explicit\"\n[[sensor.laser]]\ndirection = [1.7e308, 0, 1.7e308]\n"
+      "[[sensor.laser]]\n[[sensor.laser]]\n");
+  EXPECT_NEAR(s.sensor.lasers[0].direction[0], std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(s.sensor.lasers[0].direction[2], std::sqrt(0.5), 1e-15);
+  s = parse_scenario("[surface]\nQ = [[1e308, 1.7e308, 0], [1.7e308, 1, 0], [0, 0, -1.7e308]]");
+  EXPECT_EQ(s.surface.Q(0, 0), 1e308);
+  EXPECT_EQ(s.surface.Q(0, 1), 1.7e308);
+  EXPECT_EQ(s.surface.Q(1, 0), 1.7e308);
+  EXPECT_EQ(s.surface.Q(2, 2), -1.7e308);
+  // Ordinary values are left bit for bit (subnormal elements too).
+  s = parse_scenario("[surface]\nQ = [[5e-324, 0, 0], [0, 1, 0], [0, 0, 1]]");
+  EXPECT_EQ(s.surface.Q(0, 0), 5e-324);
+  // And the written file reads back to the same scenario.
+  const std::string written = scenario_to_toml(s);
+  EXPECT_EQ(scenario_to_toml(parse_scenario(written)), written);
+}
+
 TEST(ScenarioValidation, BadTomlGivesSourceLineAndColumn) {
   try {
     parse_scenario("name = \"x\"\n[camera\nfx = 1\n", {}, "bad.toml");

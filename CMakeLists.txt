@@ -12,6 +12,22 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(SLVS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLVS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Sanitized builds (scripts/sanitize.sh, docs/testing.md): every target with ASan and UBSan.
+option(SLVS_SANITIZE "Build every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz.sh): clang only; implies SLVS_SANITIZE and adds
+# coverage instrumentation to every target (inert in programs that do not link libFuzzer).
+option(SLVS_BUILD_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(SLVS_SANITIZE OR SLVS_BUILD_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SLVS_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SLVS_BUILD_FUZZ needs clang++ (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(GNUInstallDirs)
 
@@ -42,6 +58,9 @@ add_subdirectory(apps)
 if(SLVS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SLVS_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(SLVS_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -8,7 +8,10 @@ foreach(source ${slvs_test_sources})
   target_link_libraries(${name} PRIVATE slvs_analysis GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE SLVS_EXECUTABLE="$<TARGET_FILE:slvs>"
                                              SLVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${name} slvs)
+  # The tests run the slvs CLI too; the fuzzing regressions call the library only.
+  if(NOT name STREQUAL "test_fuzz_regressions")
+    add_dependencies(${name} slvs)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 

@@ -71,9 +71,9 @@ inline void set_overrides(std::string_view text) {
   }
 }
 
-// A certificate: check_certificate(text) with small bisection depths, one thread and a stop at
-// the first failing leaf, so that a well-formed certificate is checked quickly (the verdict is
-// not asserted: mutated certificates fail their checks, which is a normal result).
+// A certificate: check_certificate(text) with no bisection and one thread, so that a well-formed
+// certificate is checked quickly: every leaf's claim is evaluated once (the verdict is not
+// asserted: mutated certificates fail their checks, which is a normal result).
 inline CheckOptions small_check_options() {
   CheckOptions o;
   o.max_depth = 0;
@@ -82,7 +82,7 @@ inline CheckOptions small_check_options() {
   o.threads = 1;
   o.progress = false;
   o.max_failures = 3;
-  o.stop_at_first_failure = true;
+  o.stop_at_first_failure = false;  // true would skip every leaf after a structural failure
   return o;
 }
 

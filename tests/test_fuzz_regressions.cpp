@@ -118,5 +118,17 @@ TEST(CertificateRegressions, MoreParametersThanTheModelsHoldAreRefused) {
   EXPECT_THROW((void)check_certificate(text, fuzz::small_check_options()), std::exception);
 }
 
+// tests/fuzz/regressions/certificate/duplicate_parameter_key.json is the genuine seed
+// certificate (errors.fx_scale in [0.999, 1.001]) with a first parameter errors.fx_scale in
+// [0.5, 1.5] added to every box: the checker maps both to one slot, the later wins, and it passes
+// a certificate whose parameter list claims [0.5, 1.5]. Not a crash; a false "passed". The
+// expected answer is a refusal (a key listed twice). This test fails until the checker refuses it.
+TEST(CertificateRegressions, AParameterKeyListedTwiceIsRefused) {
+  const std::string text =
+      read_bytes(kFuzzDir / "regressions" / "certificate" / "duplicate_parameter_key.json");
+  ASSERT_FALSE(text.empty());
+  EXPECT_THROW((void)check_certificate(text, fuzz::small_check_options()), std::exception);
+}
+
 }  // namespace
 }  // namespace slvs

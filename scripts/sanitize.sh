@@ -47,8 +47,6 @@ supp="$source_dir/tests/sanitizers"
 export ASAN_OPTIONS="log_path=$reports/report:detect_leaks=1:halt_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="log_path=$reports/report:print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
-# OpenMPI's runtime (mpirun and its helpers are not instrumented) needs no options here; the
-# suppressions name its libraries.
 
 print_reports() {
   shopt -s nullglob
@@ -72,11 +70,17 @@ if ! cmake --build "$build_dir" -j"$jobs" "${targets[@]}"; then
   exit 1
 fi
 
+# The MPI tests run slvs under mpirun: OpenMPI leaks by design at exit, mostly from its plugins,
+# which it unloads first, so LeakSanitizer shows them as "<unknown module>" and no suppression
+# can name them. Those tests run in a second pass with ASan and UBSan but without leak checks.
+mpi_tests='^MpiTest\.'
 status=0
 ctest_args=(--test-dir "$build_dir" --output-on-failure -j"$jobs")
-if [[ -n "$slow_tests" ]]; then ctest_args+=(-E "$slow_tests"); fi
-echo "sanitize: ctest ${ctest_args[*]} $*" >&2
-ctest "${ctest_args[@]}" "$@" || status=1
+echo "sanitize: ctest ${ctest_args[*]} -E <slow|MPI> $*" >&2
+ctest "${ctest_args[@]}" -E "${slow_tests:+$slow_tests|}$mpi_tests" "$@" || status=1
+echo "sanitize: ctest ${ctest_args[*]} -R '$mpi_tests' (no leak checks) $*" >&2
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+  ctest "${ctest_args[@]}" -R "$mpi_tests" ${slow_tests:+-E "$slow_tests"} "$@" || status=1
 
 print_reports || status=1
 exit "$status"

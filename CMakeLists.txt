@@ -49,10 +49,23 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/slvs SYMBOL
 
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
 
+# The libraries, in dependency order (README.md, "Layout"): each folder is one library slvs::<folder>.
 add_subdirectory(model)
 add_subdirectory(solvers)
-add_subdirectory(sim)
+add_subdirectory(scenario)
+add_subdirectory(io)
+add_subdirectory(servo)
+add_subdirectory(vision)
+add_subdirectory(parallel)
 add_subdirectory(analysis)
+add_subdirectory(verify)
+add_subdirectory(checker)
+# slvs::slvs: every library (what the CLI, the tests and the benchmarks link).
+add_library(slvs_all INTERFACE)
+add_library(slvs::slvs ALIAS slvs_all)
+set_target_properties(slvs_all PROPERTIES EXPORT_NAME slvs)
+target_link_libraries(slvs_all INTERFACE slvs_vision slvs_analysis slvs_verify slvs_checker)
+install(TARGETS slvs_all EXPORT slvsTargets)
 add_subdirectory(apps)
 
 if(SLVS_BUILD_TESTS)

@@ -4,10 +4,10 @@
 #include <limits>
 #include <set>
 
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/trajectory_io.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/trajectory_io.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -97,7 +97,7 @@ BasinSetup prepare_basin(const Scenario& base, const BasinOptions& o) {
     check_range(r, "--param");
     if (!seen.insert(r.key).second) throw AnalysisError(context + ": key given twice");
     try {
-      (void)scenario_number(base, r.key);
+      (void)ScenarioKey(r.key).get(base);
     } catch (const ScenarioError& e) {
       throw AnalysisError(context + ": not a numeric scenario key (" + e.what() + ")");
     }
@@ -116,6 +116,7 @@ BasinSetup prepare_basin(const Scenario& base, const BasinOptions& o) {
     throw ServoError("basin: the initial optical axis misses the surface; give --grid depth=...");
   setup.plant = basin_plant(sys, o.full_pose);
   setup.axes = o.params;
+  for (const ParamRange& r : o.params) setup.keys.emplace_back(r.key);
   setup.axes.push_back(
       o.depth.value_or(ParamRange{"depth", setup.initial_depth, setup.initial_depth, 1}));
   setup.axes.push_back(o.tilt_x);
@@ -147,7 +148,7 @@ BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& o, std::size
   if (n > 0) {
     try {
       Scenario s = setup.base;
-      for (std::size_t a = 0; a < n; ++a) s = with_scenario_number(s, o.params[a].key, p.values[a]);
+      for (std::size_t a = 0; a < n; ++a) s = setup.keys[a].with(s, p.values[a]);
       own.emplace(build_servo_system(s));
     } catch (const std::exception& e) {
       p.cls = "invalid";
@@ -262,4 +263,4 @@ std::string basin_csv(const BasinResult& result) {
   return csv_document(result.columns, result.rows);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -53,10 +53,11 @@
 #include <string>
 #include <vector>
 
-#include <slvs/analysis/point_runner.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/parallel/point_runner.hpp>
+#include <slvs/scenario/scenario_key.hpp>
+#include <slvs/servo/simulate.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 
 struct BasinOptions {
   ParamRange tilt_x{"tilt_x", -80.0, 80.0, 33};  // degrees
@@ -88,7 +89,8 @@ struct BasinSetup {
   std::optional<ServoSystem> system;  // the base system (no params); also built with params
   double initial_depth = 0.0;         // along the base scenario's initial optical axis
   PlantKind plant = PlantKind::kPlanar;
-  std::vector<ParamRange> axes;  // params..., depth, tilt_x, tilt_y (index order)
+  std::vector<ParamRange> axes;   // params..., depth, tilt_x, tilt_y (index order)
+  std::vector<ScenarioKey> keys;  // the params' keys, resolved once
 };
 
 // Checks the options (tilt and depth ranges, depth > 0, keys numeric in `base`, no key twice),
@@ -138,4 +140,4 @@ BasinResult run_basin(const Scenario& base, const BasinOptions& options);
 // basin.csv: header row and rows, '\n' line ends.
 std::string basin_csv(const BasinResult& result);
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

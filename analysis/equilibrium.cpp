@@ -3,10 +3,10 @@
 #include <Eigen/Geometry>
 #include <unsupported/Eigen/AutoDiff>
 
-#include <slvs/sim/closed_loop.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/servo/closed_loop.hpp>
+#include <slvs/servo/simulate.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 namespace {
 
 using Dual3 = Eigen::AutoDiffScalar<Eigen::Vector3d>;
@@ -73,8 +73,7 @@ bool planar_newton(const ServoSystem& sys, Eigen::Vector3d x, const EquilibriumO
     // at infinity): stop. A root needs a small screw, or a small full Newton step at a nearly
     // vanishing screw (the screw's rounding floor).
     if (!accepted) return false;
-    const bool small_step =
-        t == 1.0 && (next - x).norm() < opt.tolerance * std::max(1.0, x.norm());
+    const bool small_step = t == 1.0 && (next - x).norm() < opt.tolerance * std::max(1.0, x.norm());
     x = next;
     const Evaluation ev = evaluate_plane(sys, {x(0), x(1), x(2)});
     if (!ev.valid) return false;
@@ -214,4 +213,4 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSumma
   return newton_from(sys, opt.start_from_simulation ? &simulated : nullptr, opt);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -20,10 +20,10 @@
 
 #include <string>
 
-#include <slvs/sim/servo_system.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/servo/servo_system.hpp>
+#include <slvs/servo/simulate.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 
 struct EquilibriumOptions {
   double tolerance = 1e-11;  // on |commanded screw|, and Newton step size
@@ -62,4 +62,4 @@ EquilibriumResult find_equilibrium(const ServoSystem& system, const SimulationSu
 // rotation closest to the desired pose's that does so).
 Pose<double> pose_seeing_plane(const ServoSystem& system, const PlaneDepth<double>& plane);
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

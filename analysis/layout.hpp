@@ -66,10 +66,10 @@
 #include <string_view>
 #include <vector>
 
-#include <slvs/sim/servo_system.hpp>
+#include <slvs/servo/servo_system.hpp>
 #include <slvs/solvers/nlopt_problem.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 
 class LayoutError : public std::runtime_error {
  public:
@@ -161,6 +161,13 @@ struct LayoutEvaluation {
   double min_origin_distance = 0.0;  // m
   std::vector<LayoutSpots> spots;    // nominal pixels on every sample plane (when asked)
 };
+
+// A layout is feasible when every scaled constraint's violation is at most this (the evaluator's
+// verdict and the search's NLopt tolerance).
+inline constexpr double kLayoutFeasibilityTolerance = 1e-9;
+
+// A number in messages and progress lines (ostream's default format, e.g. "0.001", "1.5e+06").
+std::string layout_number_text(double v);
 
 class LayoutEvaluator {
  public:
@@ -255,4 +262,4 @@ struct LayoutResult {
 // (message: the least violated constraint group), solvers::NloptError on solver failures.
 LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearchOptions& options);
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <unsupported/Eigen/AutoDiff>
 
-#include <slvs/sim/closed_loop.hpp>
+#include <slvs/servo/closed_loop.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 namespace {
 
 using Dual3 = Eigen::AutoDiffScalar<Eigen::Vector3d>;
@@ -102,4 +102,4 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
   return r;
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

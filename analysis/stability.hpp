@@ -21,7 +21,7 @@
 
 #include <slvs/analysis/equilibrium.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 
 struct StabilityOptions {
   double margin = 1e-9;
@@ -42,4 +42,4 @@ struct StabilityResult {
 StabilityResult local_stability(const ServoSystem& system, const EquilibriumResult& equilibrium,
                                 const StabilityOptions& options = {});
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <set>
 
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/trajectory_io.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/trajectory_io.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 namespace {
 
 // Cells of a row, comma separated.
@@ -54,7 +54,7 @@ void check_sweep_options(const Scenario& base, const SweepOptions& o) {
     const std::string context = "--param '" + range_text(r) + "'";
     if (!seen.insert(r.key).second) throw AnalysisError(context + ": key given twice");
     try {
-      (void)scenario_number(base, r.key);
+      (void)ScenarioKey(r.key).get(base);
     } catch (const ScenarioError& e) {
       throw AnalysisError(context + ": not a numeric scenario key (" + e.what() + ")");
     }
@@ -85,15 +85,25 @@ std::vector<double> sweep_values(const SweepOptions& o, std::size_t index) {
   return v;
 }
 
+std::vector<ScenarioKey> sweep_keys(const SweepOptions& o) {
+  std::vector<ScenarioKey> keys;
+  for (const ParamRange& r : o.params) keys.emplace_back(r.key);
+  return keys;
+}
+
 SweepPoint sweep_point(const Scenario& base, const SweepOptions& o, std::size_t index) {
+  return sweep_point(base, o, sweep_keys(o), index);
+}
+
+SweepPoint sweep_point(const Scenario& base, const SweepOptions& o,
+                       const std::vector<ScenarioKey>& keys, std::size_t index) {
   SweepPoint p;
   p.index = index;
   p.values = sweep_values(o, index);
   std::optional<ServoSystem> sys;
   try {
     Scenario s = base;
-    for (std::size_t a = 0; a < o.params.size(); ++a)
-      s = with_scenario_number(s, o.params[a].key, p.values[a]);
+    for (std::size_t a = 0; a < o.params.size(); ++a) s = keys[a].with(s, p.values[a]);
     sys.emplace(build_servo_system(s));
   } catch (const ScenarioError& e) {
     p.outcome = "invalid";
@@ -211,9 +221,11 @@ SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
   PointRunOptions run = options.run;
   if (run.label == PointRunOptions{}.label) run.label = "sweep";
   run.manifest = sweep_manifest(base, options);
+  const std::vector<ScenarioKey> keys = sweep_keys(options);
   result.run = run_points(
       sweep_size(options),
-      [&](std::size_t i) { return sweep_cells(options, sweep_point(base, options, i)); }, run);
+      [&](std::size_t i) { return sweep_cells(options, sweep_point(base, options, keys, i)); },
+      run);
   result.rows = std::move(result.run.rows);
   result.run.rows.clear();
   if (result.run.root)
@@ -226,4 +238,4 @@ std::string sweep_csv(const SweepResult& result) {
   return csv_document(result.columns, result.rows);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -44,11 +44,12 @@
 #include <vector>
 
 #include <slvs/analysis/equilibrium.hpp>
-#include <slvs/analysis/point_runner.hpp>
 #include <slvs/analysis/stability.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/parallel/point_runner.hpp>
+#include <slvs/scenario/scenario_key.hpp>
+#include <slvs/servo/simulate.hpp>
 
-namespace slvs {
+namespace slvs::inline analysis {
 
 struct SweepOptions {
   std::vector<ParamRange> params;      // at least one; counts >= 1 unless Monte Carlo
@@ -88,7 +89,14 @@ std::size_t sweep_size(const SweepOptions& options);
 // Parameter values of point `index`.
 std::vector<double> sweep_values(const SweepOptions& options, std::size_t index);
 
-// Everything at one point (see the header comment). Never throws for a bad point.
+// The swept keys, resolved once (ScenarioKey; throws ScenarioError for a bad key).
+std::vector<ScenarioKey> sweep_keys(const SweepOptions& options);
+
+// Everything at one point (see the header comment), the keys being sweep_keys(options). Never
+// throws for a bad point.
+SweepPoint sweep_point(const Scenario& base, const SweepOptions& options,
+                       const std::vector<ScenarioKey>& keys, std::size_t index);
+// The same, resolving the keys first.
 SweepPoint sweep_point(const Scenario& base, const SweepOptions& options, std::size_t index);
 
 // The CSV header cells, and the cells of one point after its index.
@@ -107,4 +115,4 @@ SweepResult run_sweep(const Scenario& base, const SweepOptions& options);
 // sweep.csv: the header row and the rows, '\n' line ends.
 std::string sweep_csv(const SweepResult& result);
 
-}  // namespace slvs
+}  // namespace slvs::inline analysis

@@ -1,6 +1,6 @@
 file(GLOB slvs_app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slvs ${slvs_app_sources})
-target_link_libraries(slvs PRIVATE slvs_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(slvs PRIVATE slvs_all CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(slvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS slvs)
 include(${PROJECT_SOURCE_DIR}/cmake/SlvsEmbedText.cmake)
@@ -9,3 +9,4 @@ slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/sweep_plot.py slvs::cli::sweep_
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/basin_plot.py slvs::cli::basin_plot_script)
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/layout_plot.py slvs::cli::layout_plot_script)
 slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/certify_plot.py slvs::cli::certify_plot_script)
+slvs_embed_text(slvs ${CMAKE_CURRENT_SOURCE_DIR}/validate_plot.py slvs::cli::validate_plot_script)

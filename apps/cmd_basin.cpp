@@ -12,9 +12,9 @@
 #include <set>
 
 #include <slvs/analysis/basin.hpp>
-#include <slvs/analysis/plot_script.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/io/plot_script.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include "command_registry.hpp"
 #include "commands.hpp"

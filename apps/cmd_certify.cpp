@@ -1,5 +1,5 @@
 // slvs certify / slvs check-certificate: certified regions of attraction of the planar servo
-// loop under boxes of calibration error (analysis/certify_servo.hpp, docs/certify.md).
+// loop under boxes of calibration error (verify/certify_servo.hpp, docs/certify.md).
 //
 //   slvs certify --scenario FILE --param KEY=LO:HI [...] [--lyapunov quadratic|error]
 //                [--budget SECONDS] [--level C] [--threads T] [--out DIR] [--set ...]
@@ -16,15 +16,15 @@
 #include <memory>
 #include <sstream>
 
-#include <slvs/analysis/certify_check.hpp>
-#include <slvs/analysis/certify_json.hpp>
-#include <slvs/analysis/certify_polynomial.hpp>
-#include <slvs/analysis/certify_servo.hpp>
-#include <slvs/analysis/plot_script.hpp>
-#include <slvs/analysis/point_runner.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/checker/check_certificate.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/io/plot_script.hpp>
+#include <slvs/parallel/point_runner.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/simulate.hpp>
+#include <slvs/verify/certify_json.hpp>
+#include <slvs/verify/certify_polynomial.hpp>
+#include <slvs/verify/certify_servo.hpp>
 
 #include "command_registry.hpp"
 #include "commands.hpp"
@@ -80,7 +80,7 @@ std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
                          const std::vector<ServoParameterRange>& ranges, int n, bool quiet) {
   Scenario s = base;
   for (const auto& r : ranges)
-    s = with_scenario_number(s, servo_parameter_key(r.parameter), 0.5 * (r.lower + r.upper));
+    s = ScenarioKey(servo_parameter_key(r.parameter)).with(s, 0.5 * (r.lower + r.upper));
   const ServoSystem sys = build_servo_system(s);
   const Eigen::Vector3d xs = cert.candidate.center;
   const Box root =

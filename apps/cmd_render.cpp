@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include <slvs/sim/detect.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/render.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/vision/detect.hpp>
+#include <slvs/vision/render.hpp>
 
 #include "command_registry.hpp"
 

@@ -12,10 +12,10 @@
 #include <iostream>
 #include <memory>
 
-#include <slvs/analysis/plot_script.hpp>
 #include <slvs/analysis/sweep.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/io/plot_script.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include "command_registry.hpp"
 #include "commands.hpp"

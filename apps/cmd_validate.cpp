@@ -6,8 +6,9 @@
 //
 // Both loops run in discrete time at the scenario's period (simulation.mode is forced to
 // "discrete"). DIR (default results/validate) receives, atomically: validate.csv (one row per
-// image-loop frame), summary.json, scenario.toml, spot_error.png, trajectory_difference.png,
-// error_norm.png and K annotated frames frame_<k>.png.
+// image-loop frame), summary.json, scenario.toml, K annotated frames frame_<k>.png and, unless
+// --no-plot, spot_error.png, trajectory_difference.png and error_norm.png (apps/validate_plot.py,
+// matplotlib, like every other plot of slvs).
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -21,15 +22,20 @@
 #include <string>
 #include <vector>
 
-#include <slvs/sim/image_loop.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/trajectory_io.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/io/plot_script.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/trajectory_io.hpp>
+#include <slvs/vision/image_loop.hpp>
 
 #include "command_registry.hpp"
 #include "json_output.hpp"
+#include "plot.hpp"
 
 namespace slvs::cli {
+
+std::string_view validate_plot_script();  // apps/validate_plot.py, embedded at build time
+
 namespace {
 
 using json = nlohmann::ordered_json;
@@ -46,6 +52,7 @@ struct ValidateCliOptions {
   int supersampling = RenderOptions{}.supersampling;
   double gate = DetectorOptions{}.gate;
   bool no_tracking = false;
+  bool no_plot = false;
 };
 
 std::string fixed(double v, int digits = 3) {
@@ -54,123 +61,6 @@ std::string fixed(double v, int digits = 3) {
   std::snprintf(b, sizeof b, "%.*f", digits, v);
   return b;
 }
-
-// ---- Line plots drawn with OpenCV (no Python needed). ----
-struct Series {
-  std::string name;
-  std::vector<double> x, y;
-  cv::Scalar color;
-};
-
-struct Panel {
-  std::string title, ylabel;
-  std::vector<Series> series;
-  bool log_y = false;
-};
-
-std::string tick_text(double v, bool log_y) {
-  char b[32];
-  if (log_y) {
-    std::snprintf(b, sizeof b, "1e%d", int(std::lround(v)));
-  } else {
-    std::snprintf(b, sizeof b, "%.3g", std::abs(v) < 1e-12 ? 0.0 : v);
-  }
-  return b;
-}
-
-// "Nice" tick step for a range.
-double nice_step(double range, int ticks) {
-  const double raw = range / std::max(1, ticks);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * mag >= raw) return m * mag;
-  return 10.0 * mag;
-}
-
-void draw_panel(cv::Mat& img, const cv::Rect& area, const Panel& p, const std::string& xlabel) {
-  const cv::Rect plot(area.x + 70, area.y + 28, area.width - 90, area.height - 70);
-  const cv::Scalar black(0, 0, 0), grid(225, 225, 225);
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  auto ty = [&](double y) { return p.log_y ? (y > 0 ? std::log10(y) : kNaN) : y; };
-  for (const auto& s : p.series)
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      const double y = ty(s.y[i]);
-      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) continue;
-      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, y), y1 = std::max(y1, y);
-    }
-  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-  if (x1 <= x0) x1 = x0 + 1;
-  if (p.log_y) {
-    y0 = std::floor(y0), y1 = std::ceil(y1);
-    if (y1 <= y0) y1 = y0 + 1;
-  } else {
-    if (!p.log_y && y0 > 0) y0 = 0;
-    if (y1 <= y0) y1 = y0 + 1;
-    y1 += 0.05 * (y1 - y0);
-  }
-  auto X = [&](double x) { return plot.x + (x - x0) / (x1 - x0) * plot.width; };
-  auto Y = [&](double y) { return plot.y + plot.height - (y - y0) / (y1 - y0) * plot.height; };
-  cv::putText(img, p.title, cv::Point(plot.x, area.y + 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1,
-              cv::LINE_AA);
-  const double xs = nice_step(x1 - x0, 8), ys = p.log_y ? 1.0 : nice_step(y1 - y0, 5);
-  for (double x = std::ceil(x0 / xs) * xs; x <= x1 + 1e-9; x += xs) {
-    cv::line(img, cv::Point(int(X(x)), plot.y), cv::Point(int(X(x)), plot.y + plot.height), grid);
-    cv::putText(img, tick_text(x, false), cv::Point(int(X(x)) - 10, plot.y + plot.height + 16),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1, cv::LINE_AA);
-  }
-  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9; y += ys) {
-    cv::line(img, cv::Point(plot.x, int(Y(y))), cv::Point(plot.x + plot.width, int(Y(y))), grid);
-    cv::putText(img, tick_text(y, p.log_y), cv::Point(area.x + 8, int(Y(y)) + 4),
-                cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, plot, black, 1);
-  cv::putText(img, xlabel, cv::Point(plot.x + plot.width / 2 - 20, plot.y + plot.height + 34),
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
-  cv::putText(img, p.ylabel, cv::Point(plot.x + 6, plot.y + 14), cv::FONT_HERSHEY_SIMPLEX, 0.42,
-              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  for (const auto& s : p.series) {
-    std::vector<cv::Point> pts;
-    auto flush = [&] {
-      if (pts.size() > 1) cv::polylines(img, pts, false, s.color, 1, cv::LINE_AA);
-      if (pts.size() == 1) cv::circle(img, pts[0], 1, s.color, -1);
-      pts.clear();
-    };
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      const double y = ty(s.y[i]);
-      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) {
-        flush();
-        continue;
-      }
-      pts.emplace_back(int(std::lround(X(s.x[i]))), int(std::lround(Y(y))));
-    }
-    flush();
-  }
-  // Legend on a white box, over the data.
-  const cv::Rect box(plot.x + plot.width - 186, plot.y + 4, 182, 16 * int(p.series.size()) + 6);
-  cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, box, cv::Scalar(200, 200, 200), 1);
-  int legend_y = plot.y + 14;
-  for (const auto& s : p.series) {
-    const cv::Point l(box.x + 6, legend_y);
-    cv::line(img, l, l + cv::Point(20, 0), s.color, 2, cv::LINE_AA);
-    cv::putText(img, s.name, l + cv::Point(26, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1,
-                cv::LINE_AA);
-    legend_y += 16;
-  }
-}
-
-cv::Mat plot_image(const std::vector<Panel>& panels, const std::string& xlabel) {
-  const int w = 900, h = 300;
-  cv::Mat img(h * int(panels.size()), w, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (std::size_t i = 0; i < panels.size(); ++i)
-    draw_panel(img, cv::Rect(0, int(i) * h, w, h), panels[i], xlabel);
-  return img;
-}
-
-const cv::Scalar kColors[] = {cv::Scalar(180, 119, 31),  cv::Scalar(14, 127, 255),
-                              cv::Scalar(44, 160, 44),   cv::Scalar(40, 39, 214),
-                              cv::Scalar(189, 103, 148), cv::Scalar(75, 86, 140)};
 
 // ---- The runs. ----
 
@@ -287,8 +177,6 @@ int run_validate(const ValidateCliOptions& o) {
     csv << ",status" << k << ",u" << k << ",v" << k << ",true_u" << k << ",true_v" << k << ",err"
         << k;
   csv << "\n";
-  std::vector<double> t_axis, dpos, drot, e_img, e_ref;
-  std::vector<std::vector<double>> errs(K);
   double fe2 = 0.0, max_dpos = 0.0, max_drot = 0.0;
   long fe_n = 0;
   std::vector<double> all_errors;
@@ -322,12 +210,9 @@ int run_validate(const ValidateCliOptions& o) {
           << (has_truth ? format_number(s.truth[k].pixel.y()) : "");
       const double err = k < s.spot_error.size() ? s.spot_error[k] : kNaN;
       csv << ',' << (std::isfinite(err) ? format_number(err) : "");
-      errs[k].push_back(d.status == DetectionStatus::kOk ? err : kNaN);
       if (d.status == DetectionStatus::kOk && std::isfinite(err)) all_errors.push_back(err);
     }
     csv << '\n';
-    t_axis.push_back(s.t), dpos.push_back(dp), drot.push_back(dr), e_img.push_back(en);
-    e_ref.push_back(ea);
   }
   std::sort(all_errors.begin(), all_errors.end());
   const double p95 = all_errors.empty()
@@ -381,42 +266,18 @@ int run_validate(const ValidateCliOptions& o) {
                         {"centroid", "gaussian_fit"},
                         {"gate_px", lo.detector.gate}};
 
-  // Plots.
-  std::vector<Panel> spot_panels(1);
-  spot_panels[0].title = "Spot error |detected - true| (ok detections)";
-  spot_panels[0].ylabel = "px";
-  for (std::size_t k = 0; k < K; ++k)
-    spot_panels[0].series.push_back(
-        {"spot " + std::to_string(k + 1), t_axis, errs[k], kColors[k % 6]});
-  std::vector<Panel> diff_panels(2);
-  diff_panels[0].title = "Image loop vs analytic loop: position difference";
-  diff_panels[0].ylabel = "mm";
-  diff_panels[0].series.push_back({"|p_image - p_analytic|", t_axis, dpos, kColors[0]});
-  diff_panels[1].title = "Image loop vs analytic loop: rotation difference";
-  diff_panels[1].ylabel = "deg";
-  diff_panels[1].series.push_back({"angle(R_a' R_i)", t_axis, drot, kColors[1]});
-  std::vector<Panel> e_panels(1);
-  e_panels[0].title = "Task error |s - s*|";
-  e_panels[0].log_y = true;
-  e_panels[0].series.push_back({"image loop", t_axis, e_img, kColors[0]});
-  e_panels[0].series.push_back({"analytic loop", t_axis, e_ref, kColors[1]});
-
-  std::vector<std::string> files{"validate.csv",
-                                 "summary.json",
-                                 "scenario.toml",
-                                 "spot_error.png",
-                                 "trajectory_difference.png",
-                                 "error_norm.png"};
+  std::vector<std::string> files{"validate.csv", "summary.json", "scenario.toml"};
+  if (!o.no_plot)
+    for (const char* png : {"spot_error.png", "trajectory_difference.png", "error_norm.png"})
+      files.push_back(png);
   StagedDirectory staged(o.out, "validate");
   write_file_atomic(staged.file("validate.csv"), csv.str());
   write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
   write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(scenario));
-  write_file_atomic(staged.file("spot_error.png"),
-                    encode_png(plot_image(spot_panels, "t (s)"), "validate"));
-  write_file_atomic(staged.file("trajectory_difference.png"),
-                    encode_png(plot_image(diff_panels, "t (s)"), "validate"));
-  write_file_atomic(staged.file("error_norm.png"),
-                    encode_png(plot_image(e_panels, "t (s)"), "validate"));
+  if (!o.no_plot)
+    run_plot_script(plot_interpreter(), validate_plot_script(),
+                    {staged.file("validate.csv").string(), staged.path().string()},
+                    staged.file("error_norm.png"));
   for (const auto& [frame, img] : drawn) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05ld.png", frame);
@@ -478,6 +339,9 @@ const CommandRegistration kValidate("validate", [](CLI::App& app) {
                   "it for a misaligned sensor)")
       ->default_str("20");
   sub->add_flag("--no-tracking", o->no_tracking, "Detect every frame without tracking windows");
+  sub->add_flag("--no-plot", o->no_plot,
+                "Do not write spot_error.png, trajectory_difference.png, error_norm.png (no Python "
+                "needed)");
   return RegisteredCommand{sub, [o] { return run_validate(*o); }};
 });
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 namespace slvs::cli {
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <slvs/sim/simulate.hpp>
+#include <slvs/servo/simulate.hpp>
 
 namespace slvs::cli {
 

@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 
-#include <slvs/analysis/plot_script.hpp>
-#include <slvs/sim/output_files.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/io/plot_script.hpp>
 
 namespace slvs::cli {
 

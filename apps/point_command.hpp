@@ -1,10 +1,10 @@
 // What the point-analysis commands (slvs sweep, slvs basin) share on the command line: the run
-// options of analysis/point_runner.hpp and the MPI error rule.
+// options of parallel/point_runner.hpp and the MPI error rule.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
-#include <slvs/analysis/point_runner.hpp>
+#include <slvs/parallel/point_runner.hpp>
 
 namespace slvs::cli {
 

@@ -2,5 +2,5 @@ file(GLOB slvs_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench
 foreach(source ${slvs_bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE slvs_analysis benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE slvs_all benchmark::benchmark benchmark::benchmark_main)
 endforeach()

@@ -11,7 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <slvs/analysis/basin.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Certification of the decoupled set with L* and s* taught (analysis/certify_servo.hpp) under
+// Certification of the decoupled set with L* and s* taught (verify/certify_servo.hpp) under
 // a box of calibration errors: focal scales fx, fy in [1 - 0.1 s, 1 + 0.1 s], principal point
 // offsets u0, v0 in [-10 s, 10 s] px, s the fraction of the target box (s = 1: +-10 %,
 // +-10 px). Counters: boxes evaluated by the branch and bound (shell, local), leaves, the
@@ -6,15 +6,15 @@
 // varies with the width), the parameter cells of the partition, the parameter boxes met
 // (cells and their ancestors), threads and certified (1 / 0). Arguments: s x 1000, threads (the
 // result does not depend on them; the time does). BM_CheckCertificate: the independent checker
-// (certify_check.hpp) on the certificate of the same box, certified first (untimed); counter
+// (check_certificate.hpp) on the certificate of the same box, certified first (untimed); counter
 // vs_certify = its time / the certification's (seconds_total of the same run). Run:
 //   build/bench/bench_certify --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
-#include <slvs/analysis/certify_check.hpp>
-#include <slvs/analysis/certify_servo.hpp>
+#include <slvs/checker/check_certificate.hpp>
+#include <slvs/verify/certify_servo.hpp>
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/servo_system.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/servo_system.hpp>
 
 namespace slvs::bench {
 

@@ -25,9 +25,9 @@
 #include <random>
 #include <vector>
 
-#include <slvs/sim/detect.hpp>
-#include <slvs/sim/render.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/vision/detect.hpp>
+#include <slvs/vision/render.hpp>
 
 namespace slvs::bench {
 namespace {

@@ -9,7 +9,7 @@
 // internal steps or periods) and t_converged (simulated seconds to convergence).
 #include <string>
 
-#include <slvs/sim/simulate.hpp>
+#include <slvs/servo/simulate.hpp>
 
 #include "bench_common.hpp"
 

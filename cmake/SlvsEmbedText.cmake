@@ -1,17 +1,18 @@
 # slvs_embed_text(<target> <input file> <C++ function name>): compiles the text of <input file> into
 # <target> as `std::string_view <function name>()` (a fully qualified name, e.g.
-# slvs::cli::plot_script), so the binary carries it byte for byte and the source stays one file.
+# slvs::cli::plot_script, or "slvs::inline scenario::name" for an inline namespace), so the binary
+# carries it byte for byte and the source stays one file.
 function(slvs_embed_text target input function)
   get_filename_component(stem ${input} NAME)
   set(output ${CMAKE_CURRENT_BINARY_DIR}/embedded_${stem}.cpp)
-  string(REGEX MATCH "^(.*)::([^:]+)$" _ ${function})
-  set(namespace ${CMAKE_MATCH_1})
+  string(REGEX MATCH "^(.*)::([^:]+)$" _ "${function}")
+  set(namespace "${CMAKE_MATCH_1}")
   set(name ${CMAKE_MATCH_2})
   add_custom_command(
     OUTPUT ${output}
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DNAMESPACE=${namespace}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} "-DNAMESPACE=${namespace}"
             -DNAME=${name} -P ${PROJECT_SOURCE_DIR}/cmake/SlvsEmbedTextScript.cmake
     DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/SlvsEmbedTextScript.cmake
-    COMMENT "Embedding ${stem}")
+    COMMENT "Embedding ${stem}" VERBATIM)
   target_sources(${target} PRIVATE ${output})
 endfunction()

@@ -10,7 +10,7 @@
 
 #include <slvs/model/types.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 struct PinholeCamera {
@@ -80,4 +80,4 @@ Mat2<S> measurement_jacobian(const PinholeCamera<S>& truth, const PinholeCamera<
   return model.pixel_jacobian(x_measured).inverse() * truth.pixel_jacobian(x_true);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -12,7 +12,7 @@
 
 #include <slvs/model/types.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 inline constexpr int kPlaneDofIndex[3] = {2, 3, 4};
 
@@ -53,4 +53,4 @@ Vec6<S> control_screw(const MatX6<S>& L_hat, const VecX<S>& e, bool plane_dof_on
   return v;
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -15,7 +15,7 @@
 #include <slvs/model/plane_interaction.hpp>
 #include <slvs/model/spot.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 struct LaserMeasurement {
@@ -90,4 +90,4 @@ MatX6<S> model_interaction(const LaserFeatureSet& set, const LaserSensor<double>
   return feature_jacobian<S>(set, measured) * stacked_point_interaction(Lx);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

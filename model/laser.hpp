@@ -4,7 +4,7 @@
 
 #include <slvs/model/se3.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 struct Laser {
@@ -59,4 +59,4 @@ LaserSensor<T> cast_sensor(const LaserSensor<S>& sensor) {
   return out;
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

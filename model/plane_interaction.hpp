@@ -9,7 +9,7 @@
 
 #include <slvs/model/surface.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 struct PlaneDepth {
@@ -48,4 +48,4 @@ Plane<S> plane_normal_rate(const Plane<S>& plane, const Vec6<S>& v) {
   return {plane.n.cross(Vec3<S>(v.template tail<3>())), plane.n.dot(Vec3<S>(v.template head<3>()))};
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

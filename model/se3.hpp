@@ -7,7 +7,7 @@
 
 #include <slvs/model/types.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 Mat3<S> skew(const Vec3<S>& w) {
@@ -113,4 +113,4 @@ Mat3<S> rotation_from_quaternion(S w, S x, S y, S z) {
   return R;
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

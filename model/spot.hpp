@@ -1,5 +1,6 @@
 // Laser spots: where each laser's ray meets the surface, seen by the camera; and how a spot moves
-// when the camera moves with screw v = (V, W) (both in the camera frame, docs/math.md sections 1 and 4).
+// when the camera moves with screw v = (V, W) (both in the camera frame, docs/math.md sections 1
+// and 4).
 //
 // All quantities are in the camera frame C. The surface must already be expressed in C
 // (pulled_back(surface_world, pose)).
@@ -11,7 +12,7 @@
 #include <slvs/model/laser.hpp>
 #include <slvs/model/surface.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 enum class SpotStatus {
   kVisible,
@@ -127,4 +128,4 @@ Mat26<S> object_point_interaction(const Vec2<S>& p, const S& Z) {
   return L;
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

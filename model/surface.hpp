@@ -9,7 +9,7 @@
 
 #include <slvs/model/se3.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 struct Plane {
@@ -161,4 +161,4 @@ Surface<T> cast_surface(const Surface<S>& surface) {
   return std::visit([](const auto& s) { return Surface<T>(s.template cast<T>()); }, surface);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

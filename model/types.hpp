@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace slvs {
+namespace slvs::inline model {
 
 template <class S>
 using Vec2 = Eigen::Matrix<S, 2, 1>;
@@ -46,4 +46,4 @@ auto cast_to(const Eigen::MatrixBase<Derived>& m) {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -15,7 +15,7 @@
 #include <type_traits>
 #include <utility>
 
-namespace slvs::solvers {
+namespace slvs::inline solvers {
 namespace {
 
 static_assert(std::is_same_v<sunrealtype, double>, "SUNDIALS must be built in double precision");
@@ -448,4 +448,4 @@ double CvodeIntegrator::current_time() const {
   return impl().t_current;
 }
 
-}  // namespace slvs::solvers
+}  // namespace slvs::inline solvers

@@ -39,7 +39,7 @@
 #include <string>
 #include <vector>
 
-namespace slvs::solvers {
+namespace slvs::inline solvers {
 
 enum class CvodeMethod { kAdams, kBdf };
 
@@ -104,4 +104,4 @@ class CvodeIntegrator {
   Impl& impl() const;
 };
 
-}  // namespace slvs::solvers
+}  // namespace slvs::inline solvers

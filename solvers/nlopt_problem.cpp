@@ -9,7 +9,7 @@
 #include <limits>
 #include <memory>
 
-namespace slvs::solvers {
+namespace slvs::inline solvers {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -405,4 +405,4 @@ NloptResult minimise(const NloptProblem& problem, const std::vector<double>& x0,
   return out;
 }
 
-}  // namespace slvs::solvers
+}  // namespace slvs::inline solvers

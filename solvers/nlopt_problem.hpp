@@ -44,7 +44,7 @@
 #include <string_view>
 #include <vector>
 
-namespace slvs::solvers {
+namespace slvs::inline solvers {
 
 class NloptError : public std::runtime_error {
  public:
@@ -138,4 +138,4 @@ std::string algorithm_id(nlopt::algorithm algorithm);  // "LN_COBYLA"
 std::optional<nlopt::algorithm> algorithm_from_id(std::string_view name);
 std::string result_name(nlopt::result result);  // "SUCCESS", "MAXEVAL_REACHED", ...
 
-}  // namespace slvs::solvers
+}  // namespace slvs::inline solvers

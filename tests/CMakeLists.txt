@@ -5,7 +5,7 @@ file(GLOB slvs_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 foreach(source ${slvs_test_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE slvs_analysis GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE slvs_all GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE SLVS_EXECUTABLE="$<TARGET_FILE:slvs>"
                                              SLVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The tests run the slvs CLI too; the fuzzing regressions call the library only.
@@ -39,3 +39,8 @@ target_link_libraries(test_taylor_oracle PRIVATE ${SLVS_MPFI_LIBRARY} ${SLVS_MPF
 add_test(NAME CheckQuickStudies
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_studies.sh --quick ${PROJECT_BINARY_DIR})
 set_tests_properties(CheckQuickStudies PROPERTIES TIMEOUT 600)
+
+# The independent checker includes only what checker/README.md lists (its boundary with the
+# certifier); the script names any include outside it.
+add_test(NAME CheckerIncludeBoundary
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_checker_boundary.sh ${PROJECT_SOURCE_DIR})

@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-#include <slvs/sim/servo_system.hpp>
+#include <slvs/servo/servo_system.hpp>
 
 namespace slvs::testing {
 

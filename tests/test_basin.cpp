@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include <slvs/analysis/basin.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include "cli_fixture.hpp"
 

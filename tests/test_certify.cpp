@@ -1,5 +1,5 @@
-// Certification by branch and bound (analysis/certify.hpp): known answers on textbook vector
-// fields, then the servo (analysis/certify_servo.hpp): the decoupled set with L* and taught s*
+// Certification by branch and bound (verify/certify.hpp): known answers on textbook vector
+// fields, then the servo (verify/certify_servo.hpp): the decoupled set with L* and taught s*
 // under focal and principal-point errors (the target box, disabled: not met; a smaller
 // box, met), and 10,000 full-pose simulations from the certified set, every parameter drawn
 // from the box, all converging. The CLI and the independent checker: test_certify_cli.cpp.
@@ -8,7 +8,7 @@
 #include <chrono>
 #include <cmath>
 
-#include <slvs/analysis/certify.hpp>
+#include <slvs/verify/certify.hpp>
 
 namespace slvs {
 namespace {
@@ -114,9 +114,9 @@ TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
 #include <random>
 #include <thread>
 
-#include <slvs/analysis/certify_servo.hpp>
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/simulate.hpp>
+#include <slvs/verify/certify_servo.hpp>
 
 #include "scenario_builders.hpp"
 

@@ -1,4 +1,4 @@
-// The negative suite of the independent checker (check_certificate, certify_check.hpp): forged,
+// The negative suite of the independent checker (check_certificate, check_certificate.hpp): forged,
 // relabelled and edited certificates must all be rejected, and the suite shows it can fail:
 // with the checker's dV/dt test switched off, or its positive-definiteness test, a forged
 // certificate is accepted. Every certificate here is made with a work budget (deterministic).
@@ -16,11 +16,11 @@
 #include <thread>
 #include <vector>
 
-#include <slvs/analysis/certify_check.hpp>
-#include <slvs/analysis/certify_polynomial.hpp>
-#include <slvs/analysis/certify_servo.hpp>
-#include <slvs/analysis/interval.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/checker/check_certificate.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/verify/certify_polynomial.hpp>
+#include <slvs/verify/certify_servo.hpp>
+#include <slvs/verify/interval.hpp>
 
 #include "scenario_builders.hpp"
 

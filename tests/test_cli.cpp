@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include "cli_fixture.hpp"
 

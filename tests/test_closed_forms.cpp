@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include <slvs/sim/simulate.hpp>
+#include <slvs/servo/simulate.hpp>
 
 namespace slvs {
 namespace {

@@ -18,7 +18,7 @@
 #include <cmath>
 #include <random>
 
-#include <slvs/sim/servo_system.hpp>
+#include <slvs/servo/servo_system.hpp>
 
 namespace slvs {
 namespace {

@@ -108,9 +108,9 @@ TEST(FuzzInputs, EveryHarnessHasASeedCorpus) {
 // tests/fuzz/regressions/certificate/six_parameters.json lists six parameters (the same key
 // repeated): the checker's models hold 3 states + 5 parameters (kMaxDim = 8), and it wrote past
 // them (ASan: stack-buffer-overflow in AutoDiffScalar's constructor, interval_servo_models.hpp
-// subdivided_stage, from mpfi_check.cpp compute_stage). A Release build may not crash, so the
-// expected answer is asserted too: such a certificate is refused with a message. This test fails
-// until the checker refuses it (docs/testing.md).
+// subdivided_stage, from check_certificate.cpp compute_stage). A Release build may not crash, so
+// the expected answer is asserted too: such a certificate is refused with a message. This test
+// fails until the checker refuses it (docs/testing.md).
 TEST(CertificateRegressions, MoreParametersThanTheModelsHoldAreRefused) {
   const std::string text =
       read_bytes(kFuzzDir / "regressions" / "certificate" / "six_parameters.json");

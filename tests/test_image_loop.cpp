@@ -1,5 +1,5 @@
-// Closed loop on rendered images (sim/image_loop.hpp) against the analytic discrete loop, its stops
-// on bad frames, and the `slvs render` / `slvs validate` commands (docs/images.md).
+// Closed loop on rendered images (vision/image_loop.hpp) against the analytic discrete loop, its
+// stops on bad frames, and the `slvs render` / `slvs validate` commands (docs/images.md).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,8 +13,8 @@
 #include <sstream>
 #include <vector>
 
-#include <slvs/sim/image_loop.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/vision/image_loop.hpp>
 
 #include "cli_fixture.hpp"
 

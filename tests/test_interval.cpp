@@ -1,6 +1,6 @@
-// Interval arithmetic (analysis/interval.hpp) and the interval evaluation of the planar closed loop
-// (analysis/interval_servo.hpp): outward rounding, the rigorous atan, and containment of the
-// simulator's double dx/dt (sim/closed_loop.hpp, planar_closed_loop_rate<double>) at random
+// Interval arithmetic (verify/interval.hpp) and the interval evaluation of the planar closed loop
+// (verify/interval_servo.hpp): outward rounding, the rigorous atan, and containment of the
+// simulator's double dx/dt (servo/closed_loop.hpp, planar_closed_loop_rate<double>) at random
 // points, for every laser feature set, every interaction choice and both sources of s*; the
 // autodiff Jacobians against central differences.
 #include <gtest/gtest.h>
@@ -9,10 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include <slvs/analysis/interval.hpp>
-#include <slvs/analysis/interval_servo.hpp>
-#include <slvs/sim/closed_loop.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/closed_loop.hpp>
+#include <slvs/verify/interval.hpp>
+#include <slvs/verify/interval_servo.hpp>
 
 namespace slvs {
 namespace {

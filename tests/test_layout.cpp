@@ -16,8 +16,8 @@
 
 #include <slvs/analysis/layout.hpp>
 #include <slvs/analysis/stability.hpp>
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/simulate.hpp>
 
 #include "cli_fixture.hpp"
 

@@ -1,6 +1,6 @@
 // Oracle for the reduced planar loop that the certifier and the independent checker share
-// (analysis/interval_servo_loop.hpp, namespace slvs::servo_loop), evaluated with T = double,
-// against the full-pose simulator (sim/servo_system.hpp).
+// (verify/interval_servo_loop.hpp, namespace slvs::servo_loop), evaluated with T = double,
+// against the full-pose simulator (servo/servo_system.hpp).
 //
 // The loop's claim (docs/math.md section 8, docs/certify.md section 1): for the true plane
 // x = (alpha, beta, gamma) in the camera frame and the calibration parameters
@@ -27,8 +27,8 @@
 #include <random>
 #include <sstream>
 
-#include <slvs/analysis/certify_servo.hpp>
-#include <slvs/analysis/interval_servo_loop.hpp>
+#include <slvs/verify/certify_servo.hpp>
+#include <slvs/verify/interval_servo_loop.hpp>
 
 namespace slvs {
 namespace {
@@ -179,7 +179,7 @@ std::vector<LoopCase> loop_cases(bool known_bug) {
 INSTANTIATE_TEST_SUITE_P(EverySet, LoopFormulas, ::testing::ValuesIn(loop_cases(false)),
                          [](const auto& info) { return case_name(info.param); });
 
-// KNOWN BUG (analysis/interval_servo_loop.hpp, applied_screw): with dof = "all" and more than 3
+// KNOWN BUG (verify/interval_servo_loop.hpp, applied_screw): with dof = "all" and more than 3
 // features (points: 8 coordinates, or 4 along the epipolar lines) the loop solves the normal
 // equations (L'L or L L'), which are singular: on a plane every spot's L_mu has its V part along
 // the normal n and its W part in n's orthogonal complement, so L has rank 3. The simulator uses

@@ -1,4 +1,4 @@
-// `slvs sweep` and `slvs basin` under mpirun (analysis/point_runner.hpp): two ranks give the same
+// `slvs sweep` and `slvs basin` under mpirun (parallel/point_runner.hpp): two ranks give the same
 // CSV, byte for byte, as one process; only rank 0 writes and reports; a run that crashed at a
 // known point (fault injection) can be resumed under MPI, and an MPI run by one process. Skipped
 // when mpirun is not installed or slvs was built without MPI.
@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <slvs/analysis/point_runner.hpp>
+#include <slvs/parallel/point_runner.hpp>
 
 #include "cli_fixture.hpp"
 

@@ -1,4 +1,4 @@
-// No command deletes or overwrites what slvs did not write (sim/output_files.hpp, docs/cli.md
+// No command deletes or overwrites what slvs did not write (io/output_files.hpp, docs/cli.md
 // "Outputs slvs may replace"): --out directories are replaced only when they are slvs output
 // directories (marker .slvs-output) holding nothing else, or empty; the sweep/basin journals
 // DIR.partial only when slvs made them; `slvs plot` and `slvs render` replace only files slvs
@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include <slvs/analysis/point_runner.hpp>
-#include <slvs/sim/output_files.hpp>
-#include <slvs/sim/render.hpp>
+#include <slvs/io/output_files.hpp>
+#include <slvs/parallel/point_runner.hpp>
+#include <slvs/vision/render.hpp>
 
 #include "cli_fixture.hpp"
 

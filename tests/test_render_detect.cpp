@@ -1,4 +1,4 @@
-// Renderer (sim/render.hpp) and spot detector (sim/detect.hpp): physics and ground truth,
+// Renderer (vision/render.hpp) and spot detector (vision/detect.hpp): physics and ground truth,
 // detection accuracy over 1000 random frames, and every kind of bad frame (docs/images.md).
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include <slvs/sim/detect.hpp>
-#include <slvs/sim/render.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/vision/detect.hpp>
+#include <slvs/vision/render.hpp>
 
 namespace slvs {
 namespace {

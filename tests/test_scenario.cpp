@@ -1,7 +1,7 @@
 // Scenario files: parsing, defaults, examples, round trip, overrides, validation messages, numeric
 // key access.
-#include <slvs/sim/scenario.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include <gtest/gtest.h>
 

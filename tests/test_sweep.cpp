@@ -1,4 +1,4 @@
-// Parameter sweeps (analysis/sweep.hpp, analysis/point_runner.hpp, `slvs sweep`): ranges and
+// Parameter sweeps (analysis/sweep.hpp, parallel/point_runner.hpp, `slvs sweep`): ranges and
 // points, one point against a direct computation, determinism over thread counts, bad input,
 // and resuming a run that crashed at a known point (fault injection).
 #include <fcntl.h>
@@ -20,7 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <slvs/analysis/sweep.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 #include "cli_fixture.hpp"
 

@@ -1,6 +1,6 @@
-// Taylor models (analysis/interval_taylor.hpp, interval_taylor2.hpp): enclosure of sampled
+// Taylor models (verify/interval_taylor.hpp, interval_taylor2.hpp): enclosure of sampled
 // values, the order of the remainder, exactness on polynomials, undefined operations; over
-// FastInterval (the certifier's) and over MPFI (the independent checker's, mpfi_check.cpp).
+// FastInterval (the certifier's) and over MPFI (the independent checker's, check_certificate.cpp).
 // Compiled with -frounding-math (tests/CMakeLists.txt), as their users are.
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <random>
 #include <type_traits>
 
-#include <slvs/analysis/interval_taylor.hpp>
-#include <slvs/analysis/interval_taylor2.hpp>
-#include <slvs/analysis/mpfi_interval.hpp>
+#include <slvs/checker/mpfi_interval.hpp>
+#include <slvs/verify/interval_taylor.hpp>
+#include <slvs/verify/interval_taylor2.hpp>
 
 namespace slvs {
 namespace {

@@ -1,5 +1,5 @@
 // Oracle for the Taylor-model algebra shared by the certifier and the checker
-// (analysis/interval_taylor.hpp TaylorModel, analysis/interval_taylor2.hpp TaylorModel2), over
+// (verify/interval_taylor.hpp TaylorModel, verify/interval_taylor2.hpp TaylorModel2), over
 // FastInterval (the certifier's, atan from rigorous_atan) and over MpfiInterval (the checker's,
 // atan from MPFI), against MPFR at 256 bits.
 //
@@ -39,10 +39,10 @@
 #include <string>
 #include <vector>
 
-#include <slvs/analysis/interval_servo.hpp>
-#include <slvs/analysis/interval_taylor.hpp>
-#include <slvs/analysis/interval_taylor2.hpp>
-#include <slvs/analysis/mpfi_interval.hpp>
+#include <slvs/checker/mpfi_interval.hpp>
+#include <slvs/verify/interval_servo.hpp>
+#include <slvs/verify/interval_taylor.hpp>
+#include <slvs/verify/interval_taylor2.hpp>
 
 namespace slvs {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <slvs/model/features/cross_points.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 struct AreaAnglesFeatures {
   double reference_area = 1.0;  // a*, normalised image units
@@ -70,4 +70,4 @@ struct AreaAnglesFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -8,7 +8,7 @@
 
 #include <slvs/model/types.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 inline void require_cross_points(std::size_t count, const char* set_name) {
   if (count != 4)
@@ -23,4 +23,4 @@ void add_point_gradient(MatX<S>& J, int r, int k, const Vec2<S>& g) {
   J(r, 2 * k + 1) += g.y();
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

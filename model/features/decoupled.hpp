@@ -7,7 +7,7 @@
 
 #include <slvs/model/features/cross_points.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 struct DecoupledFeatures {
   double half_width = 0.1;
@@ -39,4 +39,4 @@ struct DecoupledFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -13,7 +13,7 @@
 #include <slvs/model/features/points_combination.hpp>
 #include <slvs/model/features/robust.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 using LaserFeatureSet = std::variant<Plane3dFeatures, PointFeatures, PointsCombinationFeatures,
                                      AreaAnglesFeatures, DecoupledFeatures, RobustFeatures>;
@@ -47,4 +47,4 @@ inline void set_feature_reference(LaserFeatureSet& set, const ImagePoints<double
     f->reference_area = AreaAnglesFeatures::area(desired);
 }
 
-}  // namespace slvs
+}  // namespace slvs::inline model

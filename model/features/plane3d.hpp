@@ -13,7 +13,7 @@
 #include <slvs/model/features/cross_points.hpp>
 #include <slvs/model/laser.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 // Ray parameter of the model laser's point seen at x, and its gradient d mu / d x.
 template <class S>
@@ -95,4 +95,4 @@ struct Plane3dFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -9,7 +9,7 @@
 #include <slvs/model/features/cross_points.hpp>
 #include <slvs/model/laser.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 struct PointFeatures {
   bool along_epipolar = false;
@@ -67,4 +67,4 @@ struct PointFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -5,7 +5,7 @@
 
 #include <slvs/model/features/cross_points.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 struct PointsCombinationFeatures {
   const char* name() const { return "points_combination"; }
@@ -34,4 +34,4 @@ struct PointsCombinationFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -10,7 +10,7 @@
 
 #include <slvs/model/features/cross_points.hpp>
 
-namespace slvs {
+namespace slvs::inline model {
 
 struct RobustFeatures {
   const char* name() const { return "robust"; }
@@ -65,4 +65,4 @@ struct RobustFeatures {
   }
 };
 
-}  // namespace slvs
+}  // namespace slvs::inline model

@@ -1,8 +1,8 @@
 // Uses the installed library: parses the embedded default scenario and checks that it converges.
 #include <cstdio>
 
-#include <slvs/sim/scenario_toml.hpp>
-#include <slvs/sim/simulate.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/simulate.hpp>
 
 int main() {
   const slvs::Scenario scenario = slvs::parse_scenario(slvs::default_scenario_toml());

@@ -17,8 +17,8 @@
 #include <string_view>
 #include <vector>
 
-#include <slvs/analysis/certify_check.hpp>
-#include <slvs/sim/scenario_toml.hpp>
+#include <slvs/checker/check_certificate.hpp>
+#include <slvs/scenario/scenario_toml.hpp>
 
 namespace slvs::fuzz {
 

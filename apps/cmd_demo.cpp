@@ -1,0 +1,37 @@
+// slvs demo: the embedded default scenario (scenarios/default.toml), simulated with the full-pose
+// plant; trajectory.csv, summary.json, scenario.toml and plot.png in --out (default results/demo).
+#include <memory>
+
+#include <slvs/scenario/scenario_toml.hpp>
+
+#include "command_registry.hpp"
+#include "simulation_study.hpp"
+
+namespace slvs::cli {
+namespace {
+
+struct DemoCli {
+  std::vector<std::string> overrides;
+  std::string out = "results/demo";
+};
+
+const CommandRegistration kDemo("demo", [](CLI::App& app) {
+  auto cli = std::make_shared<DemoCli>();
+  CLI::App* sub = app.add_subcommand(
+      "demo",
+      "Simulate the embedded default scenario (scenarios/default.toml) and write trajectory.csv, "
+      "summary.json, scenario.toml and plot.png");
+  sub->add_option("--out", cli->out, "Output directory (replaced on success)")
+      ->type_name("DIR")
+      ->default_str("results/demo");
+  add_set_option(*sub, cli->overrides);
+  return RegisteredCommand{
+      sub, [cli] {
+        const Scenario scenario =
+            parse_scenario(default_scenario_toml(), cli->overrides, "default scenario");
+        return run_simulation_study(scenario, cli->out, PlantKind::kFullPose, true, "demo");
+      }};
+});
+
+}  // namespace
+}  // namespace slvs::cli

@@ -1,0 +1,16 @@
+# Point analyses in parallel: OpenMP threads, MPI processes when an MPI is installed, journals.
+include(${PROJECT_SOURCE_DIR}/cmake/SlvsLibrary.cmake)
+slvs_library(parallel)
+target_link_libraries(slvs_parallel PUBLIC slvs_io)
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(slvs_parallel PRIVATE OpenMP::OpenMP_CXX)
+endif()
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(slvs_parallel PRIVATE SLVS_HAVE_MPI)
+  target_link_libraries(slvs_parallel PRIVATE MPI::MPI_CXX)
+endif()
+# For cmake/slvsConfig.cmake.in (find_dependency(MPI) when the installed slvs::parallel needs it).
+set(SLVS_HAVE_MPI ${MPI_CXX_FOUND} CACHE INTERNAL "slvs::parallel links MPI::MPI_CXX")

@@ -1,0 +1,173 @@
+// Scenario: everything a closed-loop study needs, as plain data (double precision).
+//
+// A scenario separates the controller's *belief* (nominal camera, nominal sensor, feature set,
+// control law) from the *truth* (nominal + [errors]). All lengths are in metres, angles in the
+// units their names say (`_deg` = degrees), pixels in pixels. Poses are world-from-camera:
+// a camera-frame point P_c maps to the world as R * P_c + position, with R built from a
+// rotation vector given in degrees (axis * angle).
+//
+// Parsing (TOML) lives in scenario_toml.hpp; this header is I/O free.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace slvs::inline scenario {
+
+// Nominal pinhole camera: what the controller believes. Pixels u = u0 + fx * x_d, v = v0 + fy * y_d
+// with x_d = x (1 + k1 r^2 + k2 r^4), r^2 = x^2 + y^2, (x, y) the normalised point.
+struct CameraConfig {
+  int width = 640;
+  int height = 480;
+  double fx = 800.0;
+  double fy = 800.0;
+  double u0 = 320.0;
+  double v0 = 240.0;
+  double k1 = 0.0;
+  double k2 = 0.0;
+};
+
+// One laser in the camera frame: ray origin + mu * direction, mu > 0. direction need not be unit
+// in the file; it is normalised on load.
+struct LaserConfig {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+};
+
+enum class SensorLayout { kCross, kExplicit };
+
+// Nominal sensor. Cross: four lasers parallel to the optical axis with origins (L,0,0), (0,L,0),
+// (-L,0,0), (0,-L,0), L = half_width. Explicit: the listed lasers (at least 3).
+struct SensorConfig {
+  SensorLayout layout = SensorLayout::kCross;
+  double half_width = 0.1;
+  std::vector<LaserConfig> lasers;  // explicit layout only
+};
+
+enum class SurfaceType { kPlane, kSphere, kEllipticCylinder, kHyperbolicCylinder, kQuadric };
+
+// Surface in the world frame.
+//  plane:               normal . (P - point) = 0                       (default z_w = 0)
+//  sphere:              |P - center| = radius
+//  elliptic_cylinder:   (x/a)^2 + (y/b)^2 = 1 in the local frame (x along major_direction,
+//                       z along axis, origin at center), radii = (a, b)
+//  hyperbolic_cylinder: (x/a)^2 - (y/b)^2 = 1 in the same local frame
+//  quadric:             P' Q P + 2 q' P + q0 = 0 (Q symmetric)
+struct SurfaceConfig {
+  SurfaceType type = SurfaceType::kPlane;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();           // plane
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();             // plane
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();            // sphere, cylinders
+  double radius = 1.0;                                         // sphere
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();             // cylinders
+  Eigen::Vector3d major_direction = Eigen::Vector3d::UnitX();  // cylinders
+  Eigen::Vector2d radii = Eigen::Vector2d(1.0, 1.0);           // cylinders (a, b)
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();                 // quadric
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();                 // quadric
+  double q0 = 0.0;                                             // quadric
+};
+
+enum class FeatureSetKind {
+  kPlane3d,
+  kPoints,
+  kPointsCombination,
+  kAreaAngles,
+  kDecoupled,
+  kRobust,
+  kObjectPoints
+};
+enum class DesiredSource { kTaught, kModel };
+// points set: both image coordinates of every spot (2N) or the coordinate along each nominal
+// epipolar line (N).
+enum class PointCoordinates { kXY, kEpipolar };
+// object_points: the depth used in L_hat.
+enum class DepthChoice { kTrue, kDesired, kConstant };
+
+struct TaskConfig {
+  FeatureSetKind features = FeatureSetKind::kDecoupled;
+  double desired_depth = 0.6;
+  DesiredSource desired = DesiredSource::kTaught;
+  Eigen::Vector3d initial_position = Eigen::Vector3d(0.0, 0.0, -1.0);
+  Eigen::Vector3d initial_rotation_deg = Eigen::Vector3d::Zero();
+  PointCoordinates point_coordinates = PointCoordinates::kXY;
+  // Desired pose (world-from-camera). Laser tasks: if absent, the camera faces the surface
+  // along its normal at desired_depth, at the point where the initial optical axis meets it.
+  std::optional<Eigen::Vector3d> desired_position;
+  std::optional<Eigen::Vector3d> desired_rotation_deg;
+  // object_points only.
+  std::vector<Eigen::Vector3d> points;  // world frame
+  DepthChoice depth = DepthChoice::kTrue;
+  double depth_value = 0.0;  // when depth == kConstant
+};
+
+enum class InteractionChoice { kCurrent, kDesired, kMean };
+enum class ControlledDof { kPlane, kAll };  // plane: (Vz, Wx, Wy); all: (V, W)
+
+// v = -lambda L_hat^+ (s - s*). Adaptive gain (when gain_at_zero > 0):
+//   lambda(|e|) = (l0 - linf) exp(-slope |e| / (l0 - linf)) + linf, l0 = gain_at_zero,
+//   linf = gain, slope = gain_slope_at_zero. Saturation scales the whole screw so that
+//   |V| <= max_linear_speed and |W| <= max_angular_speed (0 = no limit).
+struct ControllerConfig {
+  double gain = 1.0;
+  InteractionChoice interaction = InteractionChoice::kDesired;
+  ControlledDof dof = ControlledDof::kPlane;
+  double gain_at_zero = 0.0;
+  double gain_slope_at_zero = 0.0;
+  double max_linear_speed = 0.0;   // m/s
+  double max_angular_speed = 0.0;  // rad/s
+  // L_hat is declared singular when its r-th singular value over the first drops below this,
+  // r being its rank at the desired pose.
+  double singular_threshold = 1e-6;
+};
+
+// Per-laser rigid error, applied about the laser's own origin, after the sensor misalignment.
+struct LaserErrorConfig {
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+// Truth minus belief.
+//  sensor: true laser k = (R_m O_k + t_m, R_m u_k), R_m from sensor_rotation_deg.
+//  camera: true fx = fx_scale * fx, true u0 = u0 + u0_offset (same for y); distortion as nominal.
+//  hand-eye: the robot applies the commanded screw (V, W) as (R_he V, R_he W) in the camera.
+struct ErrorsConfig {
+  Eigen::Vector3d sensor_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sensor_translation = Eigen::Vector3d::Zero();
+  std::vector<LaserErrorConfig> lasers;  // empty, or one per laser
+  double fx_scale = 1.0;
+  double fy_scale = 1.0;
+  double u0_offset = 0.0;
+  double v0_offset = 0.0;
+  Eigen::Vector3d hand_eye_rotation_deg = Eigen::Vector3d::Zero();
+};
+
+enum class SimulationMode { kContinuous, kDiscrete };
+
+struct SimulationConfig {
+  SimulationMode mode = SimulationMode::kContinuous;
+  double t_final = 10.0;    // s
+  double period = 0.04;     // s, discrete mode (and output sampling in continuous mode)
+  double rtol = 1e-8;       // CVODE
+  double atol = 1e-10;      // CVODE
+  double tolerance = 1e-6;  // converged when |s - s*| < tolerance
+  long max_steps = 100000;  // CVODE internal steps / discrete periods
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  CameraConfig camera;
+  SensorConfig sensor;
+  SurfaceConfig surface;
+  TaskConfig task;
+  ControllerConfig controller;
+  ErrorsConfig errors;
+  SimulationConfig simulation;
+};
+
+// Names used in scenario files and outputs.
+const char* to_string(FeatureSetKind kind);
+const char* to_string(SurfaceType type);
+
+}  // namespace slvs::inline scenario

@@ -153,6 +153,7 @@ struct SimulationConfig {
   double atol = 1e-10;      // CVODE
   double tolerance = 1e-6;  // converged when |s - s*| < tolerance
   long max_steps = 100000;  // CVODE internal steps / discrete periods
+  double max_step = 0.0;    // s, CVODE's largest step (continuous mode); 0: no limit
 };
 
 struct Scenario {

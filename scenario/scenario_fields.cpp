@@ -322,7 +322,10 @@ std::vector<TableSpec> make_schema() {
         field<&SimulationConfig::tolerance>("tolerance", R::kPositive, "",
                                             "Converged when `\\|s - s*\\| < tolerance`, > 0"),
         field<&SimulationConfig::max_steps>("max_steps", R::kAtLeastOne, "",
-                                            "CVODE internal steps / discrete periods, >= 1")}});
+                                            "CVODE internal steps / discrete periods, >= 1"),
+        field<&SimulationConfig::max_step>(
+            "max_step", R::kNonNegative, "s",
+            "Largest CVODE step (continuous mode), >= 0; 0 = no limit (CVODE's own choice)")}});
   return t;
 }
 

@@ -215,6 +215,7 @@ SimulationResult run_continuous(const ServoSystem& sys, const Plant& plant, Eige
   options.rtol = cfg.rtol;
   options.atol = cfg.atol;
   options.max_steps = cfg.max_steps;
+  options.max_step = cfg.max_step;
   solvers::CvodeIntegrator integrator(plant.dimension(), rhs, options);
   integrator.set_roots(3, roots, {-1, -1, -1});
   integrator.reset(0.0, x);

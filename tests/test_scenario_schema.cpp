@@ -5,6 +5,7 @@
 #include <slvs/scenario/scenario_fields.hpp>
 #include <slvs/scenario/scenario_key.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/simulate.hpp>
 
 #include <gtest/gtest.h>
 
@@ -34,6 +35,8 @@ direction = [0.0, 0.1, 1.0]
 [[sensor.laser]]
 origin = [-0.1, 0.0, 0.0]
 direction = [0.0, 0.0, 1.0]
+[controller]
+gain_at_zero = 2.0
 [task]
 features = "object_points"
 desired_position = [0.0, 0.0, -0.6]
@@ -96,9 +99,12 @@ std::vector<NumericKey> numeric_keys() {
   return keys;
 }
 
-// A value the key's rule accepts, different from `old`.
+// A value the key's rule accepts, different from `old` (for a direction element: one that changes
+// the normalised vector).
 double valid_value(const FieldSpec& f, double old) {
   switch (f.rule) {
+    case FieldRule::kDirection:
+      return old != 0.0 ? -old : 0.5;
     case FieldRule::kOpenUnit:
       return old == 0.25 ? 0.5 : 0.25;
     case FieldRule::kAtLeastOne:
@@ -113,6 +119,15 @@ std::string text_of(double v) {
   os.precision(17);
   os << v;
   return os.str();
+}
+
+bool throws_negative_max_step() {
+  try {
+    (void)parse_scenario(default_scenario_toml(), {"simulation.max_step=-0.1"});
+  } catch (const ScenarioError& e) {
+    return std::string(e.what()) == "simulation.max_step: must be >= 0, got -0.1";
+  }
+  return false;
 }
 
 TEST(ScenarioSchema, EveryKeyIsUniqueAndDocumented) {
@@ -239,6 +254,24 @@ TEST(ScenarioSchema, DocsHoldTheGeneratedKeyTables) {
   ASSERT_NE(e, std::string::npos) << "no keys:end marker in " << docs;
   EXPECT_EQ(s.substr(b + begin.size(), e - b - begin.size()), scenario_keys_markdown() + "\n")
       << "docs/scenario.md is stale: regenerate its key tables with `slvs keys --markdown`";
+}
+
+// simulation.max_step, the key added with the schema (one entry in scenario_fields.cpp, one line
+// in simulate.cpp): CVODE's step never exceeds it, so the run takes at least t / max_step steps,
+// and the result agrees with the unbounded run to the integration tolerance.
+TEST(ScenarioSchema, SimulationMaxStepBoundsTheIntegratorsStep) {
+  const Scenario base = parse_scenario(default_scenario_toml());
+  EXPECT_EQ(base.simulation.max_step, 0.0);
+  const SimulationResult free_run = simulate(build_servo_system(base));
+  const Scenario bounded = ScenarioKey("simulation.max_step").with(base, 0.005);
+  const SimulationResult capped = simulate(build_servo_system(bounded));
+  ASSERT_TRUE(free_run.summary.converged);
+  ASSERT_TRUE(capped.summary.converged);
+  EXPECT_GE(double(capped.summary.steps), capped.summary.t_final / 0.005);
+  EXPECT_LT(free_run.summary.steps, capped.summary.steps / 2);
+  EXPECT_NEAR(capped.summary.t_final, free_run.summary.t_final, 1e-3);
+  EXPECT_NEAR(capped.summary.final_tilt_deg, free_run.summary.final_tilt_deg, 1e-4);
+  EXPECT_TRUE(throws_negative_max_step());
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 #include <chrono>
 
 #include <slvs/checker/check_certificate.hpp>
+#include <slvs/servo/closed_loop.hpp>
 #include <slvs/verify/certify_servo.hpp>
+#include <slvs/verify/interval_servo.hpp>
 
 namespace {
 
@@ -77,6 +79,52 @@ void BM_CheckCertificate(benchmark::State& state) {
   state.counters["vs_certify"] = seconds / cert.result.stats.seconds_total;
   state.counters["threads"] = threads;
 }
+
+// One evaluation of the interval loop (ServoIntervalModel::evaluate: f, validity and the
+// Jacobian over a state box of 1 cm / 0.01 rad and +-0.01 parameter boxes, decoupled set, taught
+// s*) and its baseline in the same run, the double-precision planar rate at one state
+// (planar_closed_loop_rate): the ratio of their times is the cost of one interval box in double
+// evaluations.
+Scenario interval_scenario() {
+  Scenario s;
+  s.task.features = FeatureSetKind::kDecoupled;
+  s.task.desired = DesiredSource::kTaught;
+  s.task.initial_position = Eigen::Vector3d(0.0, 0.0, -0.7);
+  s.controller.gain = 0.8;
+  s.errors.fx_scale = 1.05;
+  s.errors.fy_scale = 0.97;
+  s.errors.u0_offset = 4.0;
+  s.errors.v0_offset = -3.0;
+  return s;
+}
+
+void BM_IntervalBoxEvaluation(benchmark::State& state) {
+  const ServoIntervalModel model(interval_scenario(),
+                                 {ServoParameter::kFxScale, ServoParameter::kFyScale,
+                                  ServoParameter::kU0Offset, ServoParameter::kV0Offset});
+  const Eigen::VectorXd p = model.nominal_parameters();
+  IntervalVector X(3), P(4);
+  long k = 0;
+  for (auto _ : state) {
+    const double d = 1e-3 * double(k++ % 100);
+    X << Interval(0.05 + d, 0.06 + d), Interval(-0.03, -0.02), Interval(0.6, 0.61);
+    for (int j = 0; j < 4; ++j) P(j) = Interval(p(j) - 0.01, p(j) + 0.01);
+    benchmark::DoNotOptimize(model.evaluate(X, P));
+  }
+}
+
+void BM_PlanarRateDouble(benchmark::State& state) {
+  const ServoSystem sys = build_servo_system(interval_scenario());
+  long k = 0;
+  for (auto _ : state) {
+    const double d = 1e-3 * double(k++ % 100);
+    benchmark::DoNotOptimize(
+        planar_closed_loop_rate<double>(sys, Eigen::Vector3d(0.055 + d, -0.025, 0.605)));
+  }
+}
+
+BENCHMARK(BM_PlanarRateDouble)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IntervalBoxEvaluation)->Unit(benchmark::kMicrosecond);
 
 // s = 0.0125 ... 1 (x 1000; s = 1 is the target) on one thread, then s = 0.5 and 1 on
 // two threads (the same boxes).

@@ -5,7 +5,6 @@
 // from the box, all converging. The CLI and the independent checker: test_certify_cli.cpp.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 
 #include <slvs/verify/certify.hpp>
@@ -306,14 +305,11 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
       }
     }
   };
-  const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
   for (unsigned t = 0; t < 2; ++t) threads.emplace_back(worker, 100 + t);
   for (auto& t : threads) t.join();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("soundness: %d/%d full-pose starts converged (c = %.4g), %.1f s\n", converged.load(),
-              starts, c, seconds);
+  std::printf("soundness: %d/%d full-pose starts converged (c = %.4g)\n", converged.load(), starts,
+              c);
   EXPECT_EQ(failed.load(), 0) << first_failure;
   EXPECT_EQ(converged.load(), starts);
 }

@@ -5,7 +5,6 @@
 // autodiff Jacobians against central differences.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -412,25 +411,6 @@ TEST(IntervalServo, RefusesWhatItCannotEnclose) {
   sp.surface.center = Eigen::Vector3d(0, 0, 1.5);
   sp.surface.radius = 1.5;
   EXPECT_EQ(message(sp).rfind("surface.type:", 0), 0u);
-}
-
-TEST(IntervalServo, EvaluationSpeed) {
-  const Scenario s = servo_scenario(FeatureSetKind::kDecoupled, DesiredSource::kTaught,
-                                    InteractionChoice::kDesired);
-  const ServoIntervalModel model(s, kAllIntrinsics);
-  IntervalVector X(3), P(4);
-  const Eigen::VectorXd p = model.nominal_parameters();
-  const int n = 2000;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < n; ++k) {
-    const double d = 1e-3 * (k % 100);
-    X << Interval(0.05 + d, 0.06 + d), Interval(-0.03, -0.02), Interval(0.6, 0.61);
-    for (int j = 0; j < 4; ++j) P(j) = Interval(p(j) - 0.01, p(j) + 0.01);
-    (void)model.evaluate(X, P);
-  }
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n;
-  std::printf("interval box evaluation: %.1f us\n", us);
 }
 
 }  // namespace

@@ -55,8 +55,26 @@ Pose<double> basin_start_pose(const ServoSystem& sys, double tilt_x_deg, double 
   return pose;
 }
 
-std::string basin_class(const ServoSystem& sys, const SimulationResult& sim,
-                        const BasinOptions& options, double& speed) {
+const char* to_string(BasinClass c) {
+  switch (c) {
+    case BasinClass::kConverged:
+      return "converged";
+    case BasinClass::kSpotLost:
+      return "spot_lost";
+    case BasinClass::kDiverged:
+      return "diverged";
+    case BasinClass::kStalled:
+      return "stalled";
+    case BasinClass::kTimeLimit:
+      return "time_limit";
+    case BasinClass::kInvalid:
+      return "invalid";
+  }
+  return "";
+}
+
+BasinClass basin_class(const ServoSystem& sys, const SimulationResult& sim,
+                       const BasinOptions& options, double& speed) {
   const SimulationSummary& s = sim.summary;
   speed = kNaN;
   double gain = kNaN, margin = kNaN;
@@ -68,15 +86,17 @@ std::string basin_class(const ServoSystem& sys, const SimulationResult& sim,
       gain = ev.gain;
     }
   }
-  if (s.reason == "converged") return "converged";
-  if (s.reason == "spot_lost") return "spot_lost";
-  if (s.reason == "integration_failure" && margin < options.boundary_margin) return "spot_lost";
-  if (s.reason != "time_limit") return "diverged";  // diverged, integration_failure, lhat_singular
+  if (s.reason == StopReason::kConverged) return BasinClass::kConverged;
+  if (s.reason == StopReason::kSpotLost) return BasinClass::kSpotLost;
+  if (s.reason == StopReason::kIntegrationFailure && margin < options.boundary_margin)
+    return BasinClass::kSpotLost;
+  // diverged, integration_failure, lhat_singular
+  if (s.reason != StopReason::kTimeLimit) return BasinClass::kDiverged;
   const double e = s.final_error_norm;
-  if (!std::isfinite(e) || !std::isfinite(speed)) return "diverged";
+  if (!std::isfinite(e) || !std::isfinite(speed)) return BasinClass::kDiverged;
   if (e > sys.scenario.simulation.tolerance && speed <= options.stall_ratio * gain * e)
-    return "stalled";
-  return "time_limit";
+    return BasinClass::kStalled;
+  return BasinClass::kTimeLimit;
 }
 
 BasinSetup prepare_basin(const Scenario& base, const BasinOptions& o) {
@@ -151,7 +171,7 @@ BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& o, std::size
       for (std::size_t a = 0; a < n; ++a) s = setup.keys[a].with(s, p.values[a]);
       own.emplace(build_servo_system(s));
     } catch (const std::exception& e) {
-      p.cls = "invalid";
+      p.cls = BasinClass::kInvalid;
       p.detail = e.what();
       return p;
     }
@@ -173,7 +193,7 @@ BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& o, std::size
     p.final_depth = s.final_depth;
     p.steps = s.steps;
   } catch (const std::exception& e) {
-    p.cls = "invalid";
+    p.cls = BasinClass::kInvalid;
     p.detail = e.what();
   }
   return p;
@@ -199,12 +219,12 @@ std::string basin_cells(const BasinPoint& p) {
   cell(format_number(p.tilt_y_deg));
   cell(format_number(p.depth));
   for (const double v : p.values) cell(format_number(v));
-  cell(csv_text(p.cls));
-  cell(csv_text(p.reason));
+  cell(csv_text(to_string(p.cls)));
+  cell(csv_text(to_string(p.reason)));
   cell(csv_text(p.detail));
-  if (p.cls == "invalid") return out + ",,,,,,,";  // no simulation
+  if (p.cls == BasinClass::kInvalid) return out + ",,,,,,,";  // no simulation
   out += ',';
-  if (p.cls == "converged") out += format_number(p.t_final);  // t_converged
+  if (p.cls == BasinClass::kConverged) out += format_number(p.t_final);  // t_converged
   cell(format_number(p.t_final));
   cell(format_number(p.final_error_norm));
   cell(format_number(p.final_speed));

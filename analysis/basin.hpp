@@ -70,12 +70,17 @@ struct BasinOptions {
   PointRunOptions run;            // threads, journal, progress (label defaults to "basin")
 };
 
+// The class of a start (the header comment); names as in basin.csv.
+enum class BasinClass { kConverged, kSpotLost, kDiverged, kStalled, kTimeLimit, kInvalid };
+const char* to_string(BasinClass c);
+
 struct BasinPoint {
   std::size_t index = 0;
   double tilt_x_deg = 0.0, tilt_y_deg = 0.0, depth = 0.0;
-  std::vector<double> values;  // params, in options.params order
-  std::string cls;             // see the header comment
-  std::string reason, detail;  // the simulation's stop reason and detail (or the error)
+  std::vector<double> values;             // params, in options.params order
+  BasinClass cls = BasinClass::kInvalid;  // see the header comment
+  StopReason reason = StopReason::kNone;  // the simulation's stop reason (kNone: invalid)
+  std::string detail;                     // the simulation's detail, or the error
   double t_final = 0.0;
   double final_error_norm = 0.0;
   double final_speed = 0.0;  // |v_applied| at the last sample (NaN when not measurable)
@@ -110,8 +115,8 @@ Pose<double> basin_start_pose(const ServoSystem& system, double tilt_x_deg, doub
 
 // The class of a simulation (samples recorded: the last one gives |v| and lambda); speed gets
 // |v_applied| at the last sample.
-std::string basin_class(const ServoSystem& system, const SimulationResult& simulation,
-                        const BasinOptions& options, double& speed);
+BasinClass basin_class(const ServoSystem& system, const SimulationResult& simulation,
+                       const BasinOptions& options, double& speed);
 
 std::size_t basin_size(const BasinSetup& setup);
 

@@ -182,8 +182,8 @@ EquilibriumResult newton_from(const ServoSystem& sys, const SimulationSummary* s
   if (simulated != nullptr) {
     // Where the loop actually goes (full pose: it also gives a start pose for planar Newton).
     const SimulationSummary& end = *simulated;
-    if ((end.reason == "converged" || end.reason == "time_limit") && end.final_position &&
-        end.final_rotation_deg)
+    if ((end.reason == StopReason::kConverged || end.reason == StopReason::kTimeLimit) &&
+        end.final_position && end.final_rotation_deg)
       starts.push_back(
           pose_from_position_rotation_deg<double>(*end.final_position, *end.final_rotation_deg));
   }

@@ -605,8 +605,8 @@ LayoutEvaluation LayoutEvaluator::evaluate(const LaserSensor<double>& sensor, bo
             o.record_samples = false;
             const SimulationSummary r = simulate(*sys, o, pose).summary;
             const double depth_error = std::abs(r.final_depth - Zs);
-            if ((r.converged || r.reason == "time_limit") && std::isfinite(r.final_tilt_deg) &&
-                std::isfinite(depth_error)) {
+            if ((r.converged || r.reason == StopReason::kTimeLimit) &&
+                std::isfinite(r.final_tilt_deg) && std::isfinite(depth_error)) {
               cost = 0.5 * (std::abs(r.final_tilt_deg) / tilt0 +
                             depth_error / std::max(std::abs(Z - Zs), 0.01));
               cost = std::min(cost, 2.0);

@@ -85,6 +85,18 @@ std::vector<double> sweep_values(const SweepOptions& o, std::size_t index) {
   return v;
 }
 
+const char* to_string(SweepOutcome outcome) {
+  switch (outcome) {
+    case SweepOutcome::kOk:
+      return "ok";
+    case SweepOutcome::kInvalid:
+      return "invalid";
+    case SweepOutcome::kError:
+      return "error";
+  }
+  return "";
+}
+
 std::vector<ScenarioKey> sweep_keys(const SweepOptions& o) {
   std::vector<ScenarioKey> keys;
   for (const ParamRange& r : o.params) keys.emplace_back(r.key);
@@ -106,15 +118,15 @@ SweepPoint sweep_point(const Scenario& base, const SweepOptions& o,
     for (std::size_t a = 0; a < o.params.size(); ++a) s = keys[a].with(s, p.values[a]);
     sys.emplace(build_servo_system(s));
   } catch (const ScenarioError& e) {
-    p.outcome = "invalid";
+    p.outcome = SweepOutcome::kInvalid;
     p.message = e.what();
     return p;
   } catch (const ServoError& e) {
-    p.outcome = "invalid";
+    p.outcome = SweepOutcome::kInvalid;
     p.message = e.what();
     return p;
   } catch (const std::exception& e) {
-    p.outcome = "error";
+    p.outcome = SweepOutcome::kError;
     p.message = std::string("build_servo_system: ") + e.what();
     return p;
   }
@@ -129,9 +141,9 @@ SweepPoint sweep_point(const Scenario& base, const SweepOptions& o,
     p.equilibrium = find_equilibrium(*sys, p.simulation, o.equilibrium);
     stage = "local_stability";
     p.stability = local_stability(*sys, p.equilibrium, o.stability);
-    p.outcome = "ok";
+    p.outcome = SweepOutcome::kOk;
   } catch (const std::exception& e) {
-    p.outcome = "error";
+    p.outcome = SweepOutcome::kError;
     p.message = std::string(stage) + ": " + e.what();
   }
   return p;
@@ -152,9 +164,9 @@ std::vector<std::string> sweep_columns(const SweepOptions& o) {
 std::string sweep_cells(const SweepOptions& o, const SweepPoint& p) {
   Cells c;
   for (const double v : p.values) c.number(v);
-  c.text(p.outcome);
+  c.text(to_string(p.outcome));
   c.text(p.message);
-  const bool analysed = p.outcome == "ok";
+  const bool analysed = p.outcome == SweepOutcome::kOk;
   if (!analysed) {
     c.empty(16);
     return c.take();
@@ -171,7 +183,7 @@ std::string sweep_cells(const SweepOptions& o, const SweepPoint& p) {
   c.optional_number(!st.eigenvalues.empty(), st.max_real_part);
   c.optional_number(!st.interaction_eigenvalues.empty(), st.min_interaction_real_part);
   const SimulationSummary& sim = p.simulation;
-  c.text(sim.reason);
+  c.text(to_string(sim.reason));
   c.text(sim.detail);
   c.flag(sim.converged);
   c.number(sim.t_final);

@@ -60,11 +60,16 @@ struct SweepOptions {
   PointRunOptions run;  // threads, journal, progress (label defaults to "sweep")
 };
 
+// A point's outcome (names as in sweep.csv): ok, invalid (the scenario or system is rejected),
+// error (anything else thrown).
+enum class SweepOutcome { kOk, kInvalid, kError };
+const char* to_string(SweepOutcome outcome);
+
 struct SweepPoint {
   std::size_t index = 0;
-  std::vector<double> values;  // one per parameter, in options.params order
-  std::string outcome;         // "ok", "invalid" or "error"
-  std::string message;         // why invalid / error
+  std::vector<double> values;                   // one per parameter, in options.params order
+  SweepOutcome outcome = SweepOutcome::kError;  // see the header comment
+  std::string message;                          // why invalid / error
   EquilibriumResult equilibrium;
   StabilityResult stability;
   SimulationSummary simulation;

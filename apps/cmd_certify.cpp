@@ -108,7 +108,7 @@ std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
         std::string cls;
         try {
           const SimulationResult r = simulate(sys, so, pose_for_plane(sys, x));
-          cls = r.summary.converged ? "converged" : r.summary.reason;
+          cls = r.summary.converged ? "converged" : to_string(r.summary.reason);
         } catch (const std::exception&) {
           cls = "invalid";
         }

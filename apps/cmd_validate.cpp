@@ -228,7 +228,7 @@ int run_validate(const ValidateCliOptions& o) {
   auto run_json = [&](const SimulationSummary& s) {
     json j;
     j["converged"] = s.converged;
-    j["reason"] = s.reason;
+    j["reason"] = to_string(s.reason);
     j["detail"] = s.detail;
     j["t_final"] = json_number(s.t_final);
     j["periods"] = s.steps;
@@ -290,11 +290,11 @@ int run_validate(const ValidateCliOptions& o) {
   while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
   std::cout << "scenario '" << scenario.name << "': " << slvs::to_string(scenario.task.features)
             << " features, discrete period " << T << " s, " << image.frames << " frames\n";
-  std::cout << "  image loop:    " << image.summary.reason
+  std::cout << "  image loop:    " << to_string(image.summary.reason)
             << (image.summary.detail.empty() ? "" : " (" + image.summary.detail + ")") << ", t "
             << fixed(image.summary.t_final, 2) << " s, final |e| "
             << fixed(image.summary.final_error_norm, 6) << "\n";
-  std::cout << "  analytic loop: " << analytic.summary.reason << ", t "
+  std::cout << "  analytic loop: " << to_string(analytic.summary.reason) << ", t "
             << fixed(analytic.summary.t_final, 2) << " s, final |e| "
             << fixed(analytic.summary.final_error_norm, 6) << "\n";
   std::cout << "  final pose difference: " << fixed(final_dpos, 4) << " mm, "

@@ -46,7 +46,7 @@ json summary_json(const ServoSystem& sys, const SimulationResult& result, PlantK
   const Scenario& sc = sys.scenario;
   json j;
   j["converged"] = s.converged;
-  j["reason"] = s.reason;
+  j["reason"] = to_string(s.reason);
   j["detail"] = s.detail;
   j["t_final"] = json_number(s.t_final);
   j["final_error_norm"] = json_number(s.final_error_norm);

@@ -32,7 +32,8 @@ void print_summary(std::ostream& os, const ServoSystem& sys, const SimulationRes
      << " features, " << to_string(plant) << " plant, "
      << slvs::to_string(sys.scenario.simulation.mode) << " mode\n";
   os << "  converged:   " << (s.converged ? "yes" : "no") << "\n";
-  os << "  reason:      " << s.reason << (s.detail.empty() ? "" : " (" + s.detail + ")") << "\n";
+  os << "  reason:      " << to_string(s.reason) << (s.detail.empty() ? "" : " (" + s.detail + ")")
+     << "\n";
   os << "  time:        " << fmt("%.6g", s.t_final) << " s\n";
   os << "  final |e|:   " << fmt("%.3e", s.final_error_norm) << "\n";
   os << "  final tilt:  " << fmt("%.6g", s.final_tilt_deg) << " deg\n";

@@ -30,7 +30,8 @@ void BM_Trajectory(benchmark::State& state, SimulationMode mode, PlantKind plant
     SimulationResult result = simulate(*sys, options);
     if (!result.summary.converged) {
       const SimulationSummary& s = result.summary;
-      skip(state, "did not converge: " + s.reason + (s.detail.empty() ? "" : ": " + s.detail));
+      skip(state, "did not converge: " + std::string(to_string(s.reason)) +
+                      (s.detail.empty() ? "" : ": " + s.detail));
       return;
     }
     summary = result.summary;

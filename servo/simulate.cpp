@@ -117,13 +117,13 @@ class Recorder {
   std::vector<SimulationSample> samples_;
 };
 
-void finish(SimulationResult& result, const Recorder& rec, bool has_pose, std::string reason,
+void finish(SimulationResult& result, const Recorder& rec, bool has_pose, StopReason reason,
             std::string detail, long steps) {
   SimulationSummary& s = result.summary;
   const SimulationSample& last = rec.last();
-  s.reason = std::move(reason);
+  s.reason = reason;
   s.detail = std::move(detail);
-  s.converged = s.reason == "converged";
+  s.converged = s.reason == StopReason::kConverged;
   s.t_final = last.t;
   s.steps = steps;
   s.final_error_norm =
@@ -136,17 +136,18 @@ void finish(SimulationResult& result, const Recorder& rec, bool has_pose, std::s
   }
 }
 
-// Why a valid evaluation should stop the loop, or "" to go on.
-std::string stop_reason(const ServoSystem& sys, const Evaluation& ev) {
-  if (!ev.valid) return "spot_lost";
-  if (!ev.v_applied.allFinite()) return "diverged";
-  if (ev.e.norm() < sys.scenario.simulation.tolerance) return "converged";
-  if (ev.lhat_conditioning < sys.scenario.controller.singular_threshold) return "lhat_singular";
-  return "";
+// Why a valid evaluation should stop the loop, or kNone to go on.
+StopReason stop_reason(const ServoSystem& sys, const Evaluation& ev) {
+  if (!ev.valid) return StopReason::kSpotLost;
+  if (!ev.v_applied.allFinite()) return StopReason::kDiverged;
+  if (ev.e.norm() < sys.scenario.simulation.tolerance) return StopReason::kConverged;
+  if (ev.lhat_conditioning < sys.scenario.controller.singular_threshold)
+    return StopReason::kLhatSingular;
+  return StopReason::kNone;
 }
 
-std::string detail_of(const Evaluation& ev, const std::string& reason) {
-  if (reason == "spot_lost") {
+std::string detail_of(const Evaluation& ev, StopReason reason) {
+  if (reason == StopReason::kSpotLost) {
     if (!ev.invalid_reason.empty()) return ev.invalid_reason;
     return "spot " + std::to_string(ev.margin_index + 1) + " reached the validity boundary";
   }
@@ -162,13 +163,13 @@ SimulationResult run_discrete(const ServoSystem& sys, const Plant& plant, Eigen:
   for (;; ++k) {
     const double t = double(k) * cfg.period;
     const SimulationSample& s = rec.record(t, x);
-    const std::string reason = stop_reason(sys, s.evaluation);
-    if (!reason.empty()) {
+    const StopReason reason = stop_reason(sys, s.evaluation);
+    if (reason != StopReason::kNone) {
       finish(result, rec, plant.has_pose(), reason, detail_of(s.evaluation, reason), k);
       break;
     }
     if (t + 0.5 * cfg.period > cfg.t_final || k >= cfg.max_steps) {
-      finish(result, rec, plant.has_pose(), "time_limit", "", k);
+      finish(result, rec, plant.has_pose(), StopReason::kTimeLimit, "", k);
       break;
     }
     x = plant.step(x, s.evaluation.v_applied, cfg.period);
@@ -185,8 +186,8 @@ SimulationResult run_continuous(const ServoSystem& sys, const Plant& plant, Eige
   Recorder rec(plant, keep);
   {
     const SimulationSample& s0 = rec.record(0.0, x);
-    const std::string reason = stop_reason(sys, s0.evaluation);
-    if (!reason.empty()) {
+    const StopReason reason = stop_reason(sys, s0.evaluation);
+    if (reason != StopReason::kNone) {
       finish(result, rec, plant.has_pose(), reason, detail_of(s0.evaluation, reason), 0);
       result.samples = rec.take();
       return result;
@@ -227,11 +228,13 @@ SimulationResult run_continuous(const ServoSystem& sys, const Plant& plant, Eige
     t = r.t;
     const SimulationSample& s = rec.record(t, x);
     if (r.status == solvers::CvodeIntegrator::Result::Status::kFailure) {
-      std::string reason = stop_reason(sys, s.evaluation);
-      if (reason.empty() || reason == "converged") reason = "integration_failure";
-      finish(result, rec, plant.has_pose(), reason,
-             reason == "integration_failure" ? r.message : detail_of(s.evaluation, reason),
-             integrator.steps());
+      StopReason reason = stop_reason(sys, s.evaluation);
+      if (reason == StopReason::kNone || reason == StopReason::kConverged)
+        reason = StopReason::kIntegrationFailure;
+      finish(
+          result, rec, plant.has_pose(), reason,
+          reason == StopReason::kIntegrationFailure ? r.message : detail_of(s.evaluation, reason),
+          integrator.steps());
       break;
     }
     if (r.status == solvers::CvodeIntegrator::Result::Status::kRoot) {
@@ -239,14 +242,16 @@ SimulationResult run_continuous(const ServoSystem& sys, const Plant& plant, Eige
       auto fired = [&](int i) {
         return std::find(r.roots.begin(), r.roots.end(), i) != r.roots.end();
       };
-      const std::string reason = fired(1) ? "spot_lost" : fired(2) ? "lhat_singular" : "converged";
+      const StopReason reason = fired(1)   ? StopReason::kSpotLost
+                                : fired(2) ? StopReason::kLhatSingular
+                                           : StopReason::kConverged;
       finish(result, rec, plant.has_pose(), reason, detail_of(s.evaluation, reason),
              integrator.steps());
       break;
     }
     ++sample_index;
     if (t >= cfg.t_final) {
-      finish(result, rec, plant.has_pose(), "time_limit", "", integrator.steps());
+      finish(result, rec, plant.has_pose(), StopReason::kTimeLimit, "", integrator.steps());
       break;
     }
   }
@@ -275,6 +280,28 @@ SimulationResult simulate(const ServoSystem& sys, const SimulationOptions& optio
   return sys.scenario.simulation.mode == SimulationMode::kDiscrete
              ? run_discrete(sys, *plant, x, options.record_samples)
              : run_continuous(sys, *plant, x, options.record_samples);
+}
+
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone:
+      return "";
+    case StopReason::kConverged:
+      return "converged";
+    case StopReason::kSpotLost:
+      return "spot_lost";
+    case StopReason::kLhatSingular:
+      return "lhat_singular";
+    case StopReason::kTimeLimit:
+      return "time_limit";
+    case StopReason::kIntegrationFailure:
+      return "integration_failure";
+    case StopReason::kDiverged:
+      return "diverged";
+    case StopReason::kDetectionFailed:
+      return "detection_failed";
+  }
+  return "";
 }
 
 }  // namespace slvs::inline servo

@@ -14,8 +14,9 @@
 //   discrete     zero-order hold: v computed from the measurement at t_k, held for `period`;
 //                pose update T_{k+1} = T_k exp(period * v) (SE(3) exponential; planar: the plane
 //                is moved by the same exact rigid motion).
-// Stop reasons: "converged", "spot_lost", "lhat_singular", "time_limit", "integration_failure",
-// "diverged" (non-finite control).
+// Stop reasons (StopReason; names as written in outputs): converged, spot_lost, lhat_singular,
+// time_limit, integration_failure, diverged (non-finite control); the image loop adds
+// detection_failed.
 #pragma once
 
 #include <functional>
@@ -24,6 +25,21 @@
 #include <slvs/servo/servo_system.hpp>
 
 namespace slvs::inline servo {
+
+// Why a run stopped. kNone: it has not (a default summary).
+enum class StopReason {
+  kNone,
+  kConverged,
+  kSpotLost,
+  kLhatSingular,
+  kTimeLimit,
+  kIntegrationFailure,
+  kDiverged,
+  kDetectionFailed,
+};
+
+// "converged", "spot_lost", ... ("" for kNone), as in summary.json and the CSV outputs.
+const char* to_string(StopReason reason);
 
 struct SimulationSample {
   double t = 0.0;
@@ -34,7 +50,7 @@ struct SimulationSample {
 
 struct SimulationSummary {
   bool converged = false;
-  std::string reason;  // see header comment
+  StopReason reason = StopReason::kNone;
   std::string detail;  // e.g. "spot 2 outside_image" or the integrator's message
   double t_final = 0.0;
   double final_error_norm = 0.0;

@@ -72,11 +72,11 @@ TEST(BasinStartPose, AxisThroughTheDesiredAxisPointAtTheGivenDepth) {
 
 // ----------------------------------------------------------------------------- classes
 
-slvs::SimulationResult synthetic(const std::string& reason, double error, double speed,
+slvs::SimulationResult synthetic(slvs::StopReason reason, double error, double speed,
                                  double margin) {
   slvs::SimulationResult r;
   r.summary.reason = reason;
-  r.summary.converged = reason == "converged";
+  r.summary.converged = reason == slvs::StopReason::kConverged;
   r.summary.final_error_norm = error;
   slvs::SimulationSample s;
   s.evaluation.valid = std::isfinite(speed);
@@ -94,19 +94,29 @@ TEST(BasinClass, Rules) {
   BasinOptions o;                                        // stall_ratio 1e-3, boundary 1e-3
   double speed = 0.0;
   auto cls = [&](const slvs::SimulationResult& r) { return slvs::basin_class(sys, r, o, speed); };
-  EXPECT_EQ(cls(synthetic("converged", 0.9e-6, 1e-7, 5.0)), "converged");
-  EXPECT_EQ(cls(synthetic("spot_lost", 0.3, 0.1, 0.0)), "spot_lost");
-  EXPECT_EQ(cls(synthetic("diverged", 0.3, 0.1, 5.0)), "diverged");
-  EXPECT_EQ(cls(synthetic("lhat_singular", 0.3, 0.1, 5.0)), "diverged");
-  EXPECT_EQ(cls(synthetic("integration_failure", 0.3, 0.1, 5.0)), "diverged");
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kConverged, 0.9e-6, 1e-7, 5.0)),
+            slvs::BasinClass::kConverged);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kSpotLost, 0.3, 0.1, 0.0)),
+            slvs::BasinClass::kSpotLost);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kDiverged, 0.3, 0.1, 5.0)),
+            slvs::BasinClass::kDiverged);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kLhatSingular, 0.3, 0.1, 5.0)),
+            slvs::BasinClass::kDiverged);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kIntegrationFailure, 0.3, 0.1, 5.0)),
+            slvs::BasinClass::kDiverged);
   // An integration failure with a spot on the image border is a spot loss.
-  EXPECT_EQ(cls(synthetic("integration_failure", 0.3, 0.1, 1e-7)), "spot_lost");
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kIntegrationFailure, 0.3, 0.1, 1e-7)),
+            slvs::BasinClass::kSpotLost);
   // time_limit: stalled iff |v| <= 1e-3 * lambda * |e| (lambda = 2 here) and |e| > tol.
-  EXPECT_EQ(cls(synthetic("time_limit", 0.01, 1.9e-5, 5.0)), "stalled");
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kTimeLimit, 0.01, 1.9e-5, 5.0)),
+            slvs::BasinClass::kStalled);
   EXPECT_DOUBLE_EQ(speed, 1.9e-5);
-  EXPECT_EQ(cls(synthetic("time_limit", 0.01, 2.1e-5, 5.0)), "time_limit");
-  EXPECT_EQ(cls(synthetic("time_limit", 2 * tol, 1e-12, 5.0)), "stalled");
-  EXPECT_EQ(cls(synthetic("time_limit", std::nan(""), 1e-3, 5.0)), "diverged");
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kTimeLimit, 0.01, 2.1e-5, 5.0)),
+            slvs::BasinClass::kTimeLimit);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kTimeLimit, 2 * tol, 1e-12, 5.0)),
+            slvs::BasinClass::kStalled);
+  EXPECT_EQ(cls(synthetic(slvs::StopReason::kTimeLimit, std::nan(""), 1e-3, 5.0)),
+            slvs::BasinClass::kDiverged);
 }
 
 BasinPoint point_at(const slvs::BasinSetup& setup, const BasinOptions& o, double tx, double ty) {
@@ -134,8 +144,8 @@ TEST(BasinPoint, ConvergedMatchesADirectSimulation) {
   const Eigen::Matrix3d R0 = slvs::so3_exp<double>(Eigen::Vector3d(20, -15, 0) * slvs::kDegToRad);
   EXPECT_NEAR(setup.initial_depth, 1.0 / R0(2, 2), 1e-12);
   const BasinPoint p = point_at(setup, o, 20, -20);
-  EXPECT_EQ(p.cls, "converged");
-  EXPECT_EQ(p.reason, "converged");
+  EXPECT_EQ(p.cls, slvs::BasinClass::kConverged);
+  EXPECT_EQ(p.reason, slvs::StopReason::kConverged);
   const slvs::SimulationResult direct =
       slvs::simulate(*setup.system, {slvs::PlantKind::kPlanar, false},
                      slvs::basin_start_pose(*setup.system, 20, -20, setup.initial_depth));
@@ -152,7 +162,7 @@ TEST(BasinPoint, SpotLostAtTheStart) {
   o.tilt_y = range("tilt_y", 80, 80, 1);
   const slvs::BasinSetup setup = slvs::prepare_basin(default_scenario(), o);
   const BasinPoint p = slvs::basin_point(setup, o, 0);
-  EXPECT_EQ(p.cls, "spot_lost");
+  EXPECT_EQ(p.cls, slvs::BasinClass::kSpotLost);
   EXPECT_EQ(p.t_final, 0.0);
   EXPECT_NE(p.detail.find("spot"), std::string::npos) << p.detail;
 }
@@ -164,8 +174,8 @@ TEST(BasinPoint, StalledAtTheBiasEquilibrium) {
   const slvs::BasinSetup setup = slvs::prepare_basin(default_scenario(kStallOverrides), o);
   for (std::size_t i = 0; i < 2; ++i) {
     const BasinPoint p = slvs::basin_point(setup, o, i);
-    EXPECT_EQ(p.cls, "stalled") << i;
-    EXPECT_EQ(p.reason, "time_limit");
+    EXPECT_EQ(p.cls, slvs::BasinClass::kStalled) << i;
+    EXPECT_EQ(p.reason, slvs::StopReason::kTimeLimit);
     EXPECT_EQ(p.t_final, 20.0);
     // The error stays ~0.0124 while the command vanishes (lambda = 1).
     EXPECT_NEAR(p.final_error_norm, 0.01235, 1e-4);
@@ -181,7 +191,7 @@ TEST(BasinPoint, StillMovingAtTheTimeLimit) {
   o.tilt_y = range("tilt_y", 0, 0, 1);
   const slvs::BasinSetup setup = slvs::prepare_basin(default_scenario({"simulation.t_final=2"}), o);
   const BasinPoint p = slvs::basin_point(setup, o, 0);
-  EXPECT_EQ(p.cls, "time_limit");
+  EXPECT_EQ(p.cls, slvs::BasinClass::kTimeLimit);
   EXPECT_GT(p.final_speed, 1e-3 * p.final_error_norm);
 }
 
@@ -192,10 +202,10 @@ TEST(BasinPoint, InvalidParameterValueIsARow) {
   o.params = {range("controller.gain", -1, 1, 2)};
   const slvs::BasinSetup setup = slvs::prepare_basin(default_scenario(), o);
   const BasinPoint bad = slvs::basin_point(setup, o, 0);
-  EXPECT_EQ(bad.cls, "invalid");
+  EXPECT_EQ(bad.cls, slvs::BasinClass::kInvalid);
   EXPECT_NE(bad.detail.find("controller.gain"), std::string::npos) << bad.detail;
   const BasinPoint good = slvs::basin_point(setup, o, 1);
-  EXPECT_EQ(good.cls, "converged");
+  EXPECT_EQ(good.cls, slvs::BasinClass::kConverged);
   const std::string cells = slvs::basin_cells(bad);
   EXPECT_EQ(slvs::csv_split(cells).size() + 1, slvs::basin_columns(o).size()) << cells;
 }
@@ -247,8 +257,8 @@ TEST(BasinPlant, PlanarAgreesWithFullPose) {
   for (std::size_t i = 0; i < slvs::basin_size(planar); ++i) {
     const BasinPoint a = slvs::basin_point(planar, o, i);
     const BasinPoint b = slvs::basin_point(full, full_options, i);
-    ++classes[a.cls];
-    if (a.cls == "spot_lost" && a.t_final > 0) ++lost_on_the_way;
+    ++classes[to_string(a.cls)];
+    if (a.cls == slvs::BasinClass::kSpotLost && a.t_final > 0) ++lost_on_the_way;
     EXPECT_EQ(a.cls, b.cls) << "start " << a.tilt_x_deg << ", " << a.tilt_y_deg;
     EXPECT_NEAR(a.t_final, b.t_final, 1e-6) << "start " << a.tilt_x_deg << ", " << a.tilt_y_deg;
     worst = std::max(worst, std::abs(a.t_final - b.t_final));

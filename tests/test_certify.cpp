@@ -298,8 +298,8 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
         ++failed;
         std::lock_guard<std::mutex> lock(mutex);
         if (first_failure.empty())
-          first_failure = res.summary.reason + " " + res.summary.detail + " t " +
-                          std::to_string(res.summary.t_final) + " error " +
+          first_failure = std::string(to_string(res.summary.reason)) + " " + res.summary.detail +
+                          " t " + std::to_string(res.summary.t_final) + " error " +
                           std::to_string(res.summary.final_error_norm) + " from x = (" +
                           std::to_string(x(0)) + ", " + std::to_string(x(1)) + ", " +
                           std::to_string(x(2)) + ")";

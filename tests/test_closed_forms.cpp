@@ -42,7 +42,7 @@ double check_decoupled_desired_closed_form(const Eigen::Vector3d& position,
   s.task.initial_rotation_deg = rotation_deg;
   const ServoSystem sys = build_servo_system(s);
   const SimulationResult r = simulate(sys);
-  EXPECT_EQ(r.summary.reason, "time_limit");
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kTimeLimit);
   EXPECT_GT(r.samples.size(), 100u);
   const double lambda = s.controller.gain, Zs = s.task.desired_depth;
   const PlaneDepth<double> p0 = r.samples.front().plane;
@@ -115,7 +115,7 @@ TEST_P(FocalError, FinalDepthScalesWithTheFocalRatio) {
   s.simulation.t_final = 80.0;
   const ServoSystem sys = build_servo_system(s);
   const SimulationResult r = simulate(sys, {PlantKind::kFullPose, false});
-  ASSERT_TRUE(r.summary.converged) << r.summary.reason << " " << r.summary.detail;
+  ASSERT_TRUE(r.summary.converged) << to_string(r.summary.reason) << " " << r.summary.detail;
   EXPECT_LT(r.summary.final_tilt_deg, 1e-6);
   EXPECT_NEAR(r.summary.final_depth, c.ratio * s.task.desired_depth, 1e-6);
 }
@@ -161,7 +161,7 @@ TEST(ClosedForms, RobustSetHasZeroFinalTiltUnderMisalignment) {
     const ServoSystem sys =
         build_servo_system(misaligned(FeatureSetKind::kRobust, rot, trans, du, dv));
     const SimulationResult r = simulate(sys, {PlantKind::kFullPose, false});
-    ASSERT_TRUE(r.summary.converged) << "case " << i << ": " << r.summary.reason;
+    ASSERT_TRUE(r.summary.converged) << "case " << i << ": " << to_string(r.summary.reason);
     EXPECT_LT(r.summary.final_tilt_deg, 1e-6) << "case " << i;
   }
 }
@@ -179,10 +179,10 @@ TEST(ClosedForms, PointsAndDecoupledAreBiasedByMisalignment) {
     // The 8-coordinate points set cannot cancel e under misalignment: it settles where
     // L*^+ e = 0 (time limit, screw ~ 0) instead of converging.
     if (f == FeatureSetKind::kPoints) {
-      EXPECT_EQ(r.summary.reason, "time_limit");
+      EXPECT_EQ(r.summary.reason, slvs::StopReason::kTimeLimit);
       EXPECT_LT(r.samples.back().evaluation.v_applied.norm(), 1e-8);
     } else {
-      ASSERT_TRUE(r.summary.converged) << to_string(f) << ": " << r.summary.reason;
+      ASSERT_TRUE(r.summary.converged) << to_string(f) << ": " << to_string(r.summary.reason);
     }
     if (f == FeatureSetKind::kRobust)
       EXPECT_LT(r.summary.final_tilt_deg, 1e-6);
@@ -205,7 +205,7 @@ TEST(ClosedForms, DecoupledTiltUnderCrossRotationIsDeltaZSquaredOverLSquared) {
                             Eigen::Vector3d::Zero(), 0.0, 0.0);
     s.task.initial_rotation_deg = Eigen::Vector3d(10.0, -8.0, 0.0);
     const SimulationResult r = simulate(build_servo_system(s), {PlantKind::kFullPose, false});
-    ASSERT_TRUE(r.summary.converged) << r.summary.reason;
+    ASSERT_TRUE(r.summary.converged) << to_string(r.summary.reason);
     const double L = s.sensor.half_width, Z = s.task.desired_depth;
     const double delta = std::tan(phi_deg * kDegToRad);
     const double first_order_deg = std::atan(delta * Z * Z / (L * L)) / kDegToRad;

@@ -58,7 +58,7 @@ TEST(ImageLoop, ConvergesToTheAnalyticPose) {
   ImageLoopOptions o;
   o.record_samples = false;
   const ImageLoopResult image = simulate_image_loop(sys, o);
-  EXPECT_EQ(image.summary.reason, "time_limit") << image.summary.detail;
+  EXPECT_EQ(image.summary.reason, slvs::StopReason::kTimeLimit) << image.summary.detail;
   EXPECT_EQ(image.frames, 501);
   EXPECT_EQ(image.wrong_associations, 0);
   EXPECT_LT(image.spot_error_rms, 0.05);
@@ -92,7 +92,7 @@ TEST(ImageLoop, SamplesMatchTheAnalyticLoopStepByStep) {
     EXPECT_LT((s.evaluation.s - s.s_true).norm(), 0.02);  // decoupled: 1/x amplifies px noise
     for (double e : s.spot_error) EXPECT_LT(e, 0.2);
   }
-  EXPECT_EQ(image.summary.reason, "time_limit");
+  EXPECT_EQ(image.summary.reason, slvs::StopReason::kTimeLimit);
 }
 
 TEST(ImageLoop, DeterministicGivenTheSeed) {
@@ -120,7 +120,7 @@ TEST(ImageLoop, StopsOnAnAmbiguousStrayBlob) {
       if (frame >= 5 && spot2) paint_blob(image, *spot2 + Eigen::Vector2d(0.0, 15.0), 1.0, 140.0);
     };
     const ImageLoopResult r = simulate_image_loop(sys, o);
-    EXPECT_EQ(r.summary.reason, "detection_failed");
+    EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
     EXPECT_EQ(r.summary.detail.rfind("laser 2 ambiguous: 2 blobs within 20 px", 0), 0u)
         << r.summary.detail;
     EXPECT_NE(r.summary.detail.find("(true spot 2: visible)"), std::string::npos);
@@ -141,7 +141,7 @@ TEST(ImageLoop, TrackingIgnoresAStrayBlobFarFromTheSpot) {
     if (frame >= 5 && spot2) paint_blob(image, *spot2 + Eigen::Vector2d(0.0, 60.0), 1.0, 140.0);
   };
   const ImageLoopResult r = simulate_image_loop(sys, o);
-  EXPECT_EQ(r.summary.reason, "time_limit") << r.summary.detail;
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kTimeLimit) << r.summary.detail;
   EXPECT_EQ(r.wrong_associations, 0);
   EXPECT_TRUE(r.samples.back().detection.tracked);
   ASSERT_EQ(r.samples.back().detection.rejected.size(), 1u);
@@ -155,7 +155,7 @@ TEST(ImageLoop, StopsWhenASpotDisappears) {
     if (frame == 3) image(cv::Rect(0, 180, 300, 120)).setTo(cv::Scalar(72));  // hides spot 3
   };
   const ImageLoopResult r = simulate_image_loop(sys, o);
-  EXPECT_EQ(r.summary.reason, "detection_failed");
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
   EXPECT_EQ(r.summary.detail.rfind("laser 3 missing", 0), 0u) << r.summary.detail;
   EXPECT_EQ(r.frames, 4);
   EXPECT_EQ(r.wrong_associations, 0);
@@ -166,7 +166,7 @@ TEST(ImageLoop, StopsWhenASpotDisappears) {
 TEST(ImageLoop, StopsWhenASpotIsCutByTheBorder) {
   const ServoSystem sys = discrete_default({"camera.width=455"});
   const ImageLoopResult r = simulate_image_loop(sys);
-  EXPECT_EQ(r.summary.reason, "detection_failed");
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
   EXPECT_EQ(r.summary.detail.rfind("laser 1 cut_by_border", 0), 0u) << r.summary.detail;
   EXPECT_GT(r.frames, 10);
   EXPECT_EQ(r.wrong_associations, 0);
@@ -177,12 +177,12 @@ TEST(ImageLoop, SaturatedSpotsStopUnlessAccepted) {
   ImageLoopOptions o;
   o.render.laser_irradiance = 4.0;
   const ImageLoopResult r = simulate_image_loop(sys, o);
-  EXPECT_EQ(r.summary.reason, "detection_failed");
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
   EXPECT_EQ(r.summary.detail.rfind("laser 1 saturated", 0), 0u) << r.summary.detail;
   EXPECT_EQ(r.frames, 1);
   o.accept_saturated = true;
   const ImageLoopResult accepted = simulate_image_loop(sys, o);
-  EXPECT_EQ(accepted.summary.reason, "time_limit") << accepted.summary.detail;
+  EXPECT_EQ(accepted.summary.reason, slvs::StopReason::kTimeLimit) << accepted.summary.detail;
   for (const auto& s : accepted.samples)
     for (double e : s.spot_error) EXPECT_LT(e, 0.3);
 }

@@ -295,7 +295,7 @@ TEST(Layout, ClosedLoopOnTheOptimisedLayout) {
   const LayoutResult r = optimise_layout(ev, quiet_search());
   const Scenario s = parse_scenario(r.scenario_toml);
   const SimulationResult sim = simulate(build_servo_system(s), {PlantKind::kFullPose, false});
-  EXPECT_TRUE(sim.summary.converged) << sim.summary.reason;
+  EXPECT_TRUE(sim.summary.converged) << to_string(sim.summary.reason);
   EXPECT_LT(sim.summary.final_error_norm, s.simulation.tolerance);
   EXPECT_LT(sim.summary.final_tilt_deg, 1e-3);
   for (const double rx : {-0.2, 0.0, 0.2})

@@ -148,7 +148,7 @@ TEST(SweepPoint, MatchesDirectComputation) {
     const slvs::SweepPoint p = slvs::sweep_point(base, o, i);
     const double gain = 0.5 + 0.75 * double(i);
     ASSERT_EQ(p.values, std::vector<double>{gain});
-    ASSERT_EQ(p.outcome, "ok") << p.message;
+    ASSERT_EQ(p.outcome, slvs::SweepOutcome::kOk) << p.message;
     const slvs::ServoSystem sys =
         slvs::build_servo_system(slvs::with_scenario_number(base, "controller.gain", gain));
     const slvs::EquilibriumResult eq = slvs::find_equilibrium(sys);
@@ -187,15 +187,15 @@ TEST(SweepPoint, InvalidScenarioIsARow) {
   o.params = {{"task.desired_depth", 0.05, 0.65, 3}, {"camera.width", 300.5, 640, 2}};
   // (0.05, 300.5): integer key; (0.05, 640): spots outside the image at the desired pose.
   slvs::SweepPoint p = slvs::sweep_point(base, o, 0);
-  EXPECT_EQ(p.outcome, "invalid");
+  EXPECT_EQ(p.outcome, slvs::SweepOutcome::kInvalid);
   EXPECT_NE(p.message.find("camera.width: must be an integer"), std::string::npos) << p.message;
   p = slvs::sweep_point(base, o, 1);
-  EXPECT_EQ(p.outcome, "invalid");
+  EXPECT_EQ(p.outcome, slvs::SweepOutcome::kInvalid);
   EXPECT_NE(p.message.find("outside_image"), std::string::npos) << p.message;
   const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(o, p));
   ASSERT_EQ(cells.size() + 1, slvs::sweep_columns(o).size());
   for (std::size_t c = 4; c < cells.size(); ++c) EXPECT_EQ(cells[c], "") << c;
-  EXPECT_EQ(slvs::sweep_point(base, o, 5).outcome, "ok");
+  EXPECT_EQ(slvs::sweep_point(base, o, 5).outcome, slvs::SweepOutcome::kOk);
 }
 
 TEST(SweepOptions, Checked) {

@@ -64,7 +64,8 @@ ImageLoopResult simulate_image_loop(const ServoSystem& sys, const ImageLoopOptio
   double se = 0.0, render_total = 0.0, detect_total = 0.0;
   result.spot_error_max = 0.0;
   ImageLoopSample last;
-  std::string reason, detail;
+  StopReason reason = StopReason::kNone;
+  std::string detail;
   long k = 0;
   for (;; ++k) {
     ImageLoopSample s;
@@ -106,7 +107,7 @@ ImageLoopResult simulate_image_loop(const ServoSystem& sys, const ImageLoopOptio
     const Evaluation reference = evaluate_pose(sys, pose);
     if (reference.valid) s.s_true = reference.s;
     if (!s.detection.usable(options.accept_saturated)) {
-      reason = "detection_failed";
+      reason = StopReason::kDetectionFailed;
       detail = failure_detail(s.detection, s.truth, options.accept_saturated);
       s.evaluation = reference;  // truth fields only: no measurement, no control
       s.evaluation.valid = false;
@@ -121,14 +122,14 @@ ImageLoopResult simulate_image_loop(const ServoSystem& sys, const ImageLoopOptio
       s.evaluation = evaluate_from_pixels(sys, pixels, surface_c);
       const Evaluation& ev = s.evaluation;
       if (!ev.valid) {
-        reason = "spot_lost";
+        reason = StopReason::kSpotLost;
         detail = ev.invalid_reason;
       } else if (!ev.v_applied.allFinite()) {
-        reason = "diverged";
+        reason = StopReason::kDiverged;
       } else if (ev.e.norm() < tolerance) {
-        reason = "converged";
+        reason = StopReason::kConverged;
       } else if (ev.lhat_conditioning < sys.scenario.controller.singular_threshold) {
-        reason = "lhat_singular";
+        reason = StopReason::kLhatSingular;
       }
     }
     if (options.on_frame) options.on_frame(s, frame.image);
@@ -139,12 +140,12 @@ ImageLoopResult simulate_image_loop(const ServoSystem& sys, const ImageLoopOptio
       if (!cv::imwrite(path.string(), frame.image))
         throw OutputError("image loop: cannot write '" + path.string() + "'");
     }
-    if (reason.empty() && (s.t + 0.5 * cfg.period > cfg.t_final || k >= cfg.max_steps))
-      reason = "time_limit";
+    if (reason == StopReason::kNone && (s.t + 0.5 * cfg.period > cfg.t_final || k >= cfg.max_steps))
+      reason = StopReason::kTimeLimit;
     const Vec6<double> v = s.evaluation.v_applied;
     last = s;
     if (options.record_samples) result.samples.push_back(std::move(s));
-    if (!reason.empty()) break;
+    if (reason != StopReason::kNone) break;
     previous = last.detection;
     pose = pose * se3_exp<double>(Vec6<double>(v * cfg.period));
   }
@@ -159,7 +160,7 @@ ImageLoopResult simulate_image_loop(const ServoSystem& sys, const ImageLoopOptio
   SimulationSummary& sum = result.summary;
   sum.reason = reason;
   sum.detail = detail;
-  sum.converged = reason == "converged";
+  sum.converged = reason == StopReason::kConverged;
   sum.t_final = last.t;
   sum.steps = k;
   sum.final_error_norm = last.evaluation.valid ? last.evaluation.e.norm() : kNaN;

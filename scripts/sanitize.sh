@@ -22,10 +22,11 @@ if [[ -z "${CXX:-}" ]]; then
   if command -v clang++ >/dev/null; then CXX=clang++; else CXX=g++; fi
 fi
 # The slow tests: each took more than 10 s in one normal Release run (g++, 2 shared cores; the
-# timings are in docs/testing.md), so minutes under the sanitizers: certification runs and the
-# detection statistics; and the install test, which builds a separate, unsanitized project
-# against the install tree.
-default_slow='^(CertifyServo\.DecoupledTaughtUnderCalibrationErrors|CertifyCli\.WideParameterBoxCertificatesPassTheChecker|CertifyServo\.SoundnessFullPoseSimulationsFromTheCertifiedSet|Detect\.RmsErrorOver1000RandomFramesAtNoise2|CertifyServo\.LadderReachesTheFalsificationBound|InstallAndFindPackage)$'
+# timings are in docs/testing.md), so minutes under the sanitizers: certification runs, the
+# detection statistics and the quick studies (CheckQuickStudies: 52-59 s in Release, past
+# ctest's 600 s timeout under ASan); and the install test, which builds a separate, unsanitized
+# project against the install tree.
+default_slow='^(CertifyServo\.DecoupledTaughtUnderCalibrationErrors|CertifyCli\.WideParameterBoxCertificatesPassTheChecker|CertifyServo\.SoundnessFullPoseSimulationsFromTheCertifiedSet|Detect\.RmsErrorOver1000RandomFramesAtNoise2|CertifyServo\.LadderReachesTheFalsificationBound|CheckQuickStudies|InstallAndFindPackage)$'
 slow_tests="${SLOW_TESTS-$default_slow}"
 
 options=(-DSLVS_SANITIZE=ON -DSLVS_BUILD_BENCH=OFF)

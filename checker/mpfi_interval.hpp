@@ -7,11 +7,6 @@
 // thread-local flag (mpfi_undefined()): a computation with the flag set proves nothing.
 #pragma once
 
-#ifdef __FAST_MATH__
-#error \
-    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
-#endif
-
 #include <mpfi.h>
 #include <Eigen/Core>
 

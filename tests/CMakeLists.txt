@@ -44,3 +44,8 @@ set_tests_properties(CheckQuickStudies PROPERTIES TIMEOUT 600)
 # certifier); the script names any include outside it.
 add_test(NAME CheckerIncludeBoundary
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_checker_boundary.sh ${PROJECT_SOURCE_DIR})
+
+# Every interval header refuses -ffast-math (the guard in verify/interval_num_traits.hpp).
+add_test(NAME IntervalHeadersRefuseFastMath
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_fast_math_guard.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CXX_COMPILER})

@@ -20,11 +20,6 @@
 // silently narrows.
 #pragma once
 
-#ifdef __FAST_MATH__
-#error \
-    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
-#endif
-
 #include <Eigen/Core>
 #include <boost/numeric/interval.hpp>
 #include <cfenv>

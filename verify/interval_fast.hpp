@@ -10,11 +10,6 @@
 // interval below 0, or a non-finite bound sets interval_undefined() and returns the whole line.
 #pragma once
 
-#ifdef __FAST_MATH__
-#error \
-    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
-#endif
-
 #include <cmath>
 #include <limits>
 

@@ -1,7 +1,16 @@
-// Eigen::NumTraits for the interval-like scalars of analysis/ (Interval, FastInterval,
+// Eigen::NumTraits for the interval-like scalars of verify/ and checker/ (Interval, FastInterval,
 // TaylorModel, MpfiInterval): each is a real, signed, non-integer scalar whose constants are the
 // double ones, enclosed; only the cost estimates differ. Eigen glue only, no arithmetic.
+//
+// Every interval header includes this one (directly or through interval_fast.hpp), so the guard
+// below stops a -ffast-math build of any of them: interval bounds need IEEE semantics and
+// directed rounding.
 #pragma once
+
+#ifdef __FAST_MATH__
+#error \
+    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
+#endif
 
 #include <Eigen/Core>
 #include <limits>

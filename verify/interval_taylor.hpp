@@ -21,11 +21,6 @@
 // bound is computed in I's arithmetic.
 #pragma once
 
-#ifdef __FAST_MATH__
-#error \
-    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
-#endif
-
 #include <array>
 #include <cmath>
 #include <cstdio>

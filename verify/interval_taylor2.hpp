@@ -21,11 +21,6 @@
 // interval type, every bound in its arithmetic (interval_taylor.hpp).
 #pragma once
 
-#ifdef __FAST_MATH__
-#error \
-    "slvs interval arithmetic needs IEEE semantics and directed rounding: do not build it with -ffast-math"
-#endif
-
 #include <array>
 #include <cmath>
 

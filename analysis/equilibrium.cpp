@@ -41,7 +41,8 @@ void describe(const ServoSystem& sys, const Evaluation& ev, const EquilibriumOpt
               EquilibriumResult& r) {
   r.screw_norm = controlled(sys, ev.v_command).norm();
   r.error_norm = ev.e.norm();
-  r.kind = r.error_norm < opt.cancel_tolerance ? "converged" : "stalled";
+  r.kind =
+      r.error_norm < opt.cancel_tolerance ? EquilibriumKind::kConverged : EquilibriumKind::kStalled;
   r.tilt_deg = ev.tilt_deg;
   r.depth = ev.depth;
   r.tilt_error_deg = ev.tilt_deg;
@@ -176,7 +177,7 @@ namespace {
 EquilibriumResult newton_from(const ServoSystem& sys, const SimulationSummary* simulated,
                               const EquilibriumOptions& opt) {
   EquilibriumResult r;
-  r.kind = "not_found";
+  r.kind = EquilibriumKind::kNotFound;
   const bool planar = sys.surface_is_plane && !sys.object_task;
   std::vector<Pose<double>> starts;
   if (simulated != nullptr) {
@@ -211,6 +212,18 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const EquilibriumOpti
 EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSummary& simulated,
                                    const EquilibriumOptions& opt) {
   return newton_from(sys, opt.start_from_simulation ? &simulated : nullptr, opt);
+}
+
+const char* to_string(EquilibriumKind kind) {
+  switch (kind) {
+    case EquilibriumKind::kConverged:
+      return "converged";
+    case EquilibriumKind::kStalled:
+      return "stalled";
+    case EquilibriumKind::kNotFound:
+      return "not_found";
+  }
+  return "";
 }
 
 }  // namespace slvs::inline analysis

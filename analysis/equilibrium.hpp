@@ -32,9 +32,14 @@ struct EquilibriumOptions {
   bool start_from_simulation = true;
 };
 
+// What an equilibrium is (names as in sweep.csv): converged (the task function cancels there,
+// |e| < cancel_tolerance), stalled (the screw vanishes with |e| > 0), not_found.
+enum class EquilibriumKind { kConverged, kStalled, kNotFound };
+const char* to_string(EquilibriumKind kind);
+
 struct EquilibriumResult {
   bool found = false;
-  std::string kind;                   // "converged", "stalled", or "not_found"
+  EquilibriumKind kind = EquilibriumKind::kNotFound;
   std::string method;                 // "planar_newton" or "pose_newton"
   std::string detail;                 // why not found
   Pose<double> pose;                  // a camera pose at the equilibrium (world-from-camera)

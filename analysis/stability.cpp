@@ -39,7 +39,7 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
                                 const StabilityOptions& opt) {
   StabilityResult r;
   if (!eq.found) {
-    r.verdict = "no_equilibrium";
+    r.verdict = StabilityVerdict::kNoEquilibrium;
     return r;
   }
   const bool planar = sys.surface_is_plane && !sys.object_task;
@@ -70,7 +70,7 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
       const Evaluation plus = evaluate_pose(sys, eq.pose * se3_exp<double>(d));
       const Evaluation minus = evaluate_pose(sys, eq.pose * se3_exp<double>(Vec6<double>(-d)));
       if (!plus.valid || !minus.valid) {
-        r.verdict = "no_equilibrium";
+        r.verdict = StabilityVerdict::kNoEquilibrium;
         return r;
       }
       J6.col(j) = (plus.v_applied - minus.v_applied) / (2 * h);
@@ -81,9 +81,9 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
   r.max_real_part = r.eigenvalues.front().real();
   double scale = 1.0;
   for (const auto& e : r.eigenvalues) scale = std::max(scale, std::abs(e));
-  r.verdict = r.max_real_part < -opt.margin * scale  ? "stable"
-              : r.max_real_part > opt.margin * scale ? "unstable"
-                                                     : "marginal";
+  r.verdict = r.max_real_part < -opt.margin * scale  ? StabilityVerdict::kStable
+              : r.max_real_part > opt.margin * scale ? StabilityVerdict::kUnstable
+                                                     : StabilityVerdict::kMarginal;
 
   // L_hat^+ L_cmd on the controlled DOF at the equilibrium.
   const Evaluation ev = evaluate_pose(sys, eq.pose);
@@ -100,6 +100,20 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
     r.min_interaction_real_part = r.interaction_eigenvalues.back().real();
   }
   return r;
+}
+
+const char* to_string(StabilityVerdict verdict) {
+  switch (verdict) {
+    case StabilityVerdict::kStable:
+      return "stable";
+    case StabilityVerdict::kUnstable:
+      return "unstable";
+    case StabilityVerdict::kMarginal:
+      return "marginal";
+    case StabilityVerdict::kNoEquilibrium:
+      return "no_equilibrium";
+  }
+  return "";
 }
 
 }  // namespace slvs::inline analysis

@@ -28,9 +28,14 @@ struct StabilityOptions {
   double fd_step = 1e-6;
 };
 
+// The local stability verdict (names as in sweep.csv): stable, unstable, marginal (the largest
+// real part within the margin of 0), no_equilibrium.
+enum class StabilityVerdict { kStable, kUnstable, kMarginal, kNoEquilibrium };
+const char* to_string(StabilityVerdict verdict);
+
 struct StabilityResult {
-  std::string verdict;  // "stable", "unstable", "marginal", or "no_equilibrium"
-  std::string model;    // "planar" or "full_pose"
+  StabilityVerdict verdict = StabilityVerdict::kNoEquilibrium;
+  std::string model;  // "planar" or "full_pose"
   Eigen::MatrixXd jacobian;
   std::vector<std::complex<double>> eigenvalues;  // of J, sorted by real part (descending)
   double max_real_part = 0.0;

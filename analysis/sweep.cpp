@@ -172,14 +172,14 @@ std::string sweep_cells(const SweepOptions& o, const SweepPoint& p) {
     return c.take();
   }
   const EquilibriumResult& eq = p.equilibrium;
-  c.text(eq.kind);
+  c.text(to_string(eq.kind));
   c.optional_number(eq.found, eq.tilt_deg);
   c.optional_number(eq.found, eq.depth);
   c.optional_number(eq.found, eq.tilt_error_deg);
   c.optional_number(eq.found, eq.depth_error);
   c.optional_number(eq.found, eq.error_norm);
   const StabilityResult& st = p.stability;
-  c.text(st.verdict);
+  c.text(to_string(st.verdict));
   c.optional_number(!st.eigenvalues.empty(), st.max_real_part);
   c.optional_number(!st.interaction_eigenvalues.empty(), st.min_interaction_real_part);
   const SimulationSummary& sim = p.simulation;

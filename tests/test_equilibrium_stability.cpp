@@ -38,12 +38,12 @@ TEST(Equilibrium, PerfectDecoupledIsTheGoalWithEigenvaluesMinusLambda) {
   s.controller.gain = 0.7;
   const Analysis a = analyse(s);
   ASSERT_TRUE(a.eq.found);
-  EXPECT_EQ(a.eq.kind, "converged");
+  EXPECT_EQ(a.eq.kind, slvs::EquilibriumKind::kConverged);
   EXPECT_EQ(a.eq.method, "planar_newton");
   EXPECT_LT(std::abs(a.eq.tilt_deg), 1e-9);
   EXPECT_LT(std::abs(a.eq.depth_error), 1e-9);
   EXPECT_LT(a.eq.full_pose_screw_norm, 1e-9);
-  EXPECT_EQ(a.st.verdict, "stable");
+  EXPECT_EQ(a.st.verdict, slvs::StabilityVerdict::kStable);
   ASSERT_EQ(a.st.eigenvalues.size(), 3u);
   for (const auto& e : a.st.eigenvalues) {
     EXPECT_NEAR(e.real(), -0.7, 1e-7);
@@ -62,10 +62,10 @@ TEST(Equilibrium, FocalErrorMovesTheRootToKTimesTheDepth) {
     s.errors.fx_scale = s.errors.fy_scale = k;
     const Analysis a = analyse(s);
     ASSERT_TRUE(a.eq.found) << k;
-    EXPECT_EQ(a.eq.kind, "converged");
+    EXPECT_EQ(a.eq.kind, slvs::EquilibriumKind::kConverged);
     EXPECT_LT(std::abs(a.eq.tilt_deg), 1e-9);
     EXPECT_NEAR(a.eq.depth_error, (k - 1.0) * s.task.desired_depth, 1e-9);
-    EXPECT_EQ(a.st.verdict, "stable");
+    EXPECT_EQ(a.st.verdict, slvs::StabilityVerdict::kStable);
     for (const auto& e : a.st.eigenvalues) EXPECT_NEAR(e.real(), -1.0 / k, 1e-7) << k;
   }
 }
@@ -123,12 +123,12 @@ TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
   s.task.features = FeatureSetKind::kRobust;
   const Analysis robust = analyse(s);
   ASSERT_TRUE(robust.eq.found);
-  EXPECT_EQ(robust.eq.kind, "converged");
+  EXPECT_EQ(robust.eq.kind, slvs::EquilibriumKind::kConverged);
   EXPECT_LT(robust.eq.tilt_deg, 1e-8);
   s.task.features = FeatureSetKind::kDecoupled;
   const Analysis decoupled = analyse(s);
   ASSERT_TRUE(decoupled.eq.found);
-  EXPECT_EQ(decoupled.eq.kind, "converged");
+  EXPECT_EQ(decoupled.eq.kind, slvs::EquilibriumKind::kConverged);
   // To first order (docs/math.md section 7 item 5) the rotation about y shifts the x spots like
   // delta_y = tan(0.05 deg) and the 2 mm offset reads as a depth difference: alpha =
   // (Z^2 delta_y + Z t_x) / L^2 = 0.0314 + 0.12, and the rotation about x gives beta =
@@ -146,10 +146,11 @@ TEST(Equilibrium, MisalignmentSeparatesConvergedBiasedAndStalled) {
   s.task.features = FeatureSetKind::kPoints;
   const Analysis points = analyse(s);
   ASSERT_TRUE(points.eq.found);
-  EXPECT_EQ(points.eq.kind, "stalled");
+  EXPECT_EQ(points.eq.kind, slvs::EquilibriumKind::kStalled);
   EXPECT_GT(points.eq.error_norm, 1e-3);
   EXPECT_LT(points.eq.screw_norm, 1e-9);
-  EXPECT_EQ(points.st.verdict, "stable");  // a stable stall: the loop really ends there
+  EXPECT_EQ(points.st.verdict,
+            slvs::StabilityVerdict::kStable);  // a stable stall: the loop really ends there
 }
 
 // docs/math.md 7.4: a hand-eye rotation phi about the optical axis turns the tilt block of the
@@ -167,7 +168,9 @@ TEST(Stability, HandEyeRotationNeedsLessThanNinetyDegrees) {
     const StabilityResult st = local_stability(sys, eq);
     const double c = std::cos(phi * kDegToRad);
     EXPECT_NEAR(st.max_real_part, -c, 1e-7) << phi;  // -c >= -1, the depth eigenvalue
-    EXPECT_EQ(st.verdict, phi < 90.0 ? "stable" : "unstable") << phi;
+    EXPECT_EQ(st.verdict,
+              phi < 90.0 ? slvs::StabilityVerdict::kStable : slvs::StabilityVerdict::kUnstable)
+        << phi;
     EXPECT_NEAR(st.min_interaction_real_part, c, 1e-7) << phi;
   }
 }
@@ -194,7 +197,7 @@ TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
       opt.start_from_simulation = false;
       const EquilibriumResult eq = find_equilibrium(sys, opt);
       ASSERT_TRUE(eq.found) << R;
-      EXPECT_EQ(eq.kind, "converged");
+      EXPECT_EQ(eq.kind, slvs::EquilibriumKind::kConverged);
       const StabilityResult st = local_stability(sys, eq);
       ASSERT_EQ(st.model, "full_pose");
       const double kappa = (concave ? -1.0 : 1.0) / R;
@@ -212,7 +215,9 @@ TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
       EXPECT_EQ(minus_one, 2) << R;
       EXPECT_NEAR(across, predicted, 2.0 * (L / R) * (L / R))
           << (concave ? "concave" : "convex") << " R = " << R;
-      EXPECT_EQ(st.verdict, (concave && R < Z0) ? "unstable" : "stable") << R;
+      EXPECT_EQ(st.verdict, (concave && R < Z0) ? slvs::StabilityVerdict::kUnstable
+                                                : slvs::StabilityVerdict::kStable)
+          << R;
     }
   }
 }
@@ -249,18 +254,19 @@ TEST(CurvedEquilibria, CylinderStallsTheFourCoordinatePointsSetUnlessAt45Degrees
   const ServoSystem along = build_servo_system(cylinder_points(0.0));
   const EquilibriumResult stall = find_equilibrium(along);
   ASSERT_TRUE(stall.found);
-  EXPECT_EQ(stall.kind, "stalled");
+  EXPECT_EQ(stall.kind, slvs::EquilibriumKind::kStalled);
   EXPECT_GT(stall.error_norm, 1e-3);
   EXPECT_LT(stall.screw_norm, 1e-9);
   const Eigen::VectorXd e = evaluate_pose(along, stall.pose).e;
   const Eigen::Vector4d pattern = Eigen::Vector4d(1, -1, 1, -1).normalized();
   EXPECT_NEAR(std::abs(e.normalized().dot(pattern)), 1.0, 1e-9);  // e in the null space of L*'
-  EXPECT_EQ(local_stability(along, stall).verdict, "stable");     // the loop really ends there
+  EXPECT_EQ(local_stability(along, stall).verdict,
+            slvs::StabilityVerdict::kStable);  // the loop really ends there
 
   const ServoSystem diagonal = build_servo_system(cylinder_points(45.0));
   const EquilibriumResult cancel = find_equilibrium(diagonal);
   ASSERT_TRUE(cancel.found);
-  EXPECT_EQ(cancel.kind, "converged");
+  EXPECT_EQ(cancel.kind, slvs::EquilibriumKind::kConverged);
   EXPECT_LT(cancel.error_norm, 1e-9);
 }
 
@@ -273,7 +279,7 @@ TEST(CurvedEquilibria, SphereCancelsOnAContinuumOfPoses) {
   const ServoSystem sys = build_servo_system(s);
   const EquilibriumResult eq = find_equilibrium(sys);
   ASSERT_TRUE(eq.found);
-  EXPECT_EQ(eq.kind, "converged");
+  EXPECT_EQ(eq.kind, slvs::EquilibriumKind::kConverged);
   const Eigen::Vector3d center = s.surface.center;
   for (const Eigen::Vector3d& w :
        {Eigen::Vector3d(0.17, 0.1, 0.0), Eigen::Vector3d(-0.3, 0.2, 0.5)}) {

@@ -307,7 +307,7 @@ TEST(Layout, ClosedLoopOnTheOptimisedLayout) {
       const ServoSystem sys = build_servo_system(e);
       const EquilibriumResult eq = find_equilibrium(sys);
       ASSERT_TRUE(eq.found) << rx << " " << u0;
-      EXPECT_EQ(local_stability(sys, eq).verdict, "stable") << rx << " " << u0;
+      EXPECT_EQ(local_stability(sys, eq).verdict, StabilityVerdict::kStable) << rx << " " << u0;
       if (rx == 0 && u0 == 0) {
         EXPECT_LT(eq.tilt_deg, 1e-9);
       }

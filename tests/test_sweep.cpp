@@ -163,10 +163,10 @@ TEST(SweepPoint, MatchesDirectComputation) {
     EXPECT_EQ(p.simulation.reason, sim.summary.reason);
     // Perfect conditions, L_hat = L*: the equilibrium is the desired pose, the linearisation
     // there is -lambda L*^+ L = -lambda I (math.md section 7.2).
-    EXPECT_EQ(eq.kind, "converged");
+    EXPECT_EQ(eq.kind, slvs::EquilibriumKind::kConverged);
     EXPECT_NEAR(eq.tilt_error_deg, 0.0, 1e-9);
     EXPECT_NEAR(eq.depth_error, 0.0, 1e-9);
-    EXPECT_EQ(st.verdict, "stable");
+    EXPECT_EQ(st.verdict, slvs::StabilityVerdict::kStable);
     EXPECT_NEAR(st.max_real_part, -gain, 1e-9);
     EXPECT_NEAR(st.min_interaction_real_part, 1.0, 1e-9);
     // The CSV cells of the point.

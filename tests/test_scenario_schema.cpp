@@ -7,6 +7,8 @@
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/servo/simulate.hpp>
 
+#include "scenario_builders.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,49 +22,14 @@
 namespace slvs {
 namespace {
 
-// A scenario where every array of tables has entries (explicit lasers, per-laser errors, object
-// points) and every optional key is set, so that every key of the schema names a number.
-Scenario rich() {
-  return parse_scenario(R"(
-[sensor]
-layout = "explicit"
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 0.1, 1.0]
-[[sensor.laser]]
-origin = [-0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[controller]
-gain_at_zero = 2.0
-[task]
-features = "object_points"
-desired_position = [0.0, 0.0, -0.6]
-desired_rotation_deg = [0.0, 0.0, 0.0]
-depth = 0.5
-[[task.point]]
-position = [0.1, 0.1, 0.0]
-[[task.point]]
-position = [-0.1, 0.1, 0.0]
-[[task.point]]
-position = [-0.1, -0.1, 0.0]
-[[task.point]]
-position = [0.1, -0.1, 0.0]
-[errors]
-laser = [{rotation_deg = [0.1, 0.0, 0.0]}, {translation = [0.0, 0.001, 0.0]}, {}]
-)");
-}
-
 struct NumericKey {
   std::string key;
   const FieldSpec* field;
 };
 
-// Every numeric key of the schema, element by element ("surface.Q[1][2]",
-// "sensor.laser[2].direction[0]"), on a scenario with `entries` entries per array of tables.
-void collect(const std::string& path, const TableSpec& table, std::size_t entries,
+// Every numeric key of the schema, element by element ("surface.Q[1][1]",
+// "sensor.laser[2].direction[0]"), for the entries `owner` (the struct `table` describes) has.
+void collect(const std::string& path, const TableSpec& table, void* owner,
              std::vector<NumericKey>& out) {
   for (const FieldSpec& f : table.fields) {
     const std::string key = path.empty() ? std::string(f.name) : path + "." + std::string(f.name);
@@ -71,8 +38,8 @@ void collect(const std::string& path, const TableSpec& table, std::size_t entrie
       case FieldType::kEnum:
         break;
       case FieldType::kTables:
-        for (std::size_t i = 0; i < entries; ++i)
-          collect(key + "[" + std::to_string(i) + "]", *f.entry, entries, out);
+        for (std::size_t i = 0; i < f.tables.size(owner); ++i)
+          collect(key + "[" + std::to_string(i) + "]", *f.entry, f.tables.at(owner, i), out);
         break;
       case FieldType::kInteger:
       case FieldType::kNumber:
@@ -92,10 +59,12 @@ void collect(const std::string& path, const TableSpec& table, std::size_t entrie
   }
 }
 
-std::vector<NumericKey> numeric_keys() {
+// Every numeric key of `s` (rich_scenario: every array of tables has entries and every optional
+// key is set, so that every key of the schema names numbers).
+std::vector<NumericKey> numeric_keys(Scenario s) {
   std::vector<NumericKey> keys;
   for (const TableSpec& section : scenario_schema())
-    collect(std::string(section.path), section, 3, keys);
+    collect(std::string(section.path), section, section.of(s), keys);
   return keys;
 }
 
@@ -141,12 +110,12 @@ TEST(ScenarioSchema, EveryKeyIsUniqueAndDocumented) {
     }
   }
   // More than the seven sections' worth of keys, and none lost on the way.
-  EXPECT_GE(numeric_keys().size(), 80u);
+  EXPECT_GE(numeric_keys(testing::rich_scenario()).size(), 80u);
 }
 
 TEST(ScenarioSchema, EveryNumericKeyReadsTheStructAndSetsIt) {
-  const Scenario base = rich();
-  for (const NumericKey& k : numeric_keys()) {
+  const Scenario base = testing::rich_scenario();
+  for (const NumericKey& k : numeric_keys(base)) {
     SCOPED_TRACE(k.key);
     const ScenarioKey key(k.key);
     const double old = key.get(base);
@@ -169,10 +138,10 @@ TEST(ScenarioSchema, EveryNumericKeyReadsTheStructAndSetsIt) {
 }
 
 TEST(ScenarioSchema, EveryRuleRejectsWhatItForbidsNamingTheKey) {
-  const Scenario base = rich();
+  const Scenario base = testing::rich_scenario();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   int checked = 0;
-  for (const NumericKey& k : numeric_keys()) {
+  for (const NumericKey& k : numeric_keys(base)) {
     SCOPED_TRACE(k.key);
     const ScenarioKey key(k.key);
     std::string message;

@@ -58,6 +58,10 @@ class CertifyRun {
     return res_.stats.local_boxes + shell_work_before_ + res_.stats.shell_boxes +
            res_.stats.search_points;
   }
+  // The refusal when the budget ends inside the local check.
+  std::string local_budget_ended() const {
+    return "the " + budget_name_ + " ended in the local stability check";
+  }
   // The budget's currency: boxes with a work budget, else seconds.
   double cost_now() const { return by_work_ ? double(work_used()) : seconds_since(t0_); }
   bool out_of_time() {
@@ -228,8 +232,6 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
   // 0.65 s without). The shell may still split the parameters where its hints say so (at
   // +-5 %, +-5 px in 40 s it reached c = 0.0058 that way, and did not certify 0.0029 without).
   split_dims_ = opt_.split_parameters_in_cells ? -1 : n_;
-  const std::string local_budget_ended =
-      "the " + budget_name_ + " ended in the local stability check";
   level_set_ = problem_.lyapunov_is_local_quadratic();
   // A small budget for the eps search without the level set rule.
   const long search_budget = std::clamp<long>(opt_.max_local_boxes / 4, 50, 5000);
@@ -237,7 +239,7 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
     eps_ = *opt_.eps;
     if (!(eps_ > 0.0 && (eps_ < c_ || level_set_)) || !local_ok(eps_, opt_.max_local_boxes))
       return finish(opt_.level ? "refused" : "failed",
-                    local_timed_out_ ? local_budget_ended
+                    local_timed_out_ ? local_budget_ended()
                                      : "the local stability check fails on the region of V <= eps");
   } else {
     // Largest eps (log-bisection) for which (b) and (c) are proved with a small budget.
@@ -308,13 +310,11 @@ void CertifyRun::grow_eps(double& good) {
 // eps not proved at `bad`: from a tiny eps, log-bisection (6 steps) between it and `bad`, then
 // the chosen eps re-proved with the full box budget. A refusal when nothing near x* is proved.
 std::optional<CertifyResult> CertifyRun::bisect_eps(double bad, long budget, double& good) {
-  const std::string local_budget_ended =
-      "the " + budget_name_ + " ended in the local stability check";
   const double lo_try = bad * 1e-10;
   if (local_timed_out_ || !local_ok(lo_try, budget))
     return finish(opt_.level ? "refused" : "failed",
                   local_timed_out_
-                      ? local_budget_ended
+                      ? local_budget_ended()
                       : "local exponential stability could not be proved near the equilibrium");
   good = lo_try;
   for (int it = 0; it < 6 && !local_timed_out_; ++it) {

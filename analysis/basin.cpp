@@ -1,4 +1,5 @@
 #include <slvs/analysis/basin.hpp>
+#include <slvs/analysis/point_cells.hpp>
 
 #include <cmath>
 #include <limits>
@@ -209,29 +210,50 @@ std::vector<std::string> basin_columns(const BasinOptions& o) {
   return c;
 }
 
+namespace {
+constexpr int kSimulationCells = 7;  // t_converged ... steps
+}  // namespace
+
 std::string basin_cells(const BasinPoint& p) {
-  std::string out;
-  auto cell = [&](const std::string& text) {
-    if (!out.empty()) out += ',';
-    out += text;
-  };
-  cell(format_number(p.tilt_x_deg));
-  cell(format_number(p.tilt_y_deg));
-  cell(format_number(p.depth));
-  for (const double v : p.values) cell(format_number(v));
-  cell(csv_text(to_string(p.cls)));
-  cell(csv_text(to_string(p.reason)));
-  cell(csv_text(p.detail));
-  if (p.cls == BasinClass::kInvalid) return out + ",,,,,,,";  // no simulation
-  out += ',';
-  if (p.cls == BasinClass::kConverged) out += format_number(p.t_final);  // t_converged
-  cell(format_number(p.t_final));
-  cell(format_number(p.final_error_norm));
-  cell(format_number(p.final_speed));
-  cell(format_number(p.final_tilt_deg));
-  cell(format_number(p.final_depth));
-  cell(std::to_string(p.steps));
-  return out;
+  CellWriter c;
+  for (const double v : {p.tilt_x_deg, p.tilt_y_deg, p.depth}) c.number(v);
+  for (const double v : p.values) c.number(v);
+  c.text(to_string(p.cls));
+  c.text(to_string(p.reason));
+  c.text(p.detail);
+  if (p.cls == BasinClass::kInvalid) {  // no simulation
+    c.empty(kSimulationCells);
+    return c.take();
+  }
+  c.optional_number(p.cls == BasinClass::kConverged ? std::optional(p.t_final)  // t_converged
+                                                    : std::nullopt);
+  for (const double v :
+       {p.t_final, p.final_error_norm, p.final_speed, p.final_tilt_deg, p.final_depth})
+    c.number(v);
+  c.integer(p.steps);
+  return c.take();
+}
+
+BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
+  CellReader c(row);
+  BasinPoint p;
+  p.index = c.index();
+  for (double* v : {&p.tilt_x_deg, &p.tilt_y_deg, &p.depth}) *v = c.number();
+  for (std::size_t k = 0; k < parameters; ++k) p.values.push_back(c.number());
+  p.cls = c.choice(kBasinClasses);
+  p.reason = c.choice(kStopReasons);
+  p.detail = c.text();
+  if (p.cls == BasinClass::kInvalid) {
+    c.skip(kSimulationCells);
+  } else {
+    (void)c.optional_number();  // t_converged: t_final when converged
+    for (double* v :
+         {&p.t_final, &p.final_error_norm, &p.final_speed, &p.final_tilt_deg, &p.final_depth})
+      *v = c.number();
+    p.steps = c.integer();
+  }
+  c.finish();
+  return p;
 }
 
 std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
@@ -272,15 +294,21 @@ BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
   result.run = run_points(
       basin_size(setup), [&](std::size_t i) { return basin_cells(basin_point(setup, options, i)); },
       run);
-  result.rows = std::move(result.run.rows);
-  result.run.rows.clear();
-  if (result.run.root)
-    result.counts = tally_columns(result.rows, result.columns, {"class", "reason"});
+  result.points = records_from_rows(result.run, [&](std::string_view row) {
+    return basin_point_from_row(row, options.params.size());
+  });
+  for (const BasinPoint& p : result.points) {
+    ++result.counts["class"][to_string(p.cls)];
+    ++result.counts["reason"][to_string(p.reason)];
+  }
   return result;
 }
 
 std::string basin_csv(const BasinResult& result) {
-  return csv_document(result.columns, result.rows);
+  std::vector<std::string> rows;
+  for (const BasinPoint& p : result.points)
+    rows.push_back(std::to_string(p.index) + ',' + basin_cells(p));
+  return csv_document(result.columns, rows);
 }
 
 }  // namespace slvs::inline analysis

@@ -73,6 +73,9 @@ struct BasinOptions {
 // The class of a start (the header comment); names as in basin.csv.
 enum class BasinClass { kConverged, kSpotLost, kDiverged, kStalled, kTimeLimit, kInvalid };
 const char* to_string(BasinClass c);
+inline constexpr BasinClass kBasinClasses[] = {BasinClass::kConverged, BasinClass::kSpotLost,
+                                               BasinClass::kDiverged,  BasinClass::kStalled,
+                                               BasinClass::kTimeLimit, BasinClass::kInvalid};
 
 struct BasinPoint {
   std::size_t index = 0;
@@ -123,15 +126,19 @@ std::size_t basin_size(const BasinSetup& setup);
 // One start, simulated and classified. Never throws for a bad point.
 BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& options, std::size_t index);
 
+// The CSV header cells; the cells of a point after its index; the point of a row
+// "<index>,<cells>" with `parameters` params (throws std::invalid_argument naming the cell for
+// a row basin_cells did not write). basin_cells(basin_point_from_row(r, n)) is r's cells.
 std::vector<std::string> basin_columns(const BasinOptions& options);
 std::string basin_cells(const BasinPoint& point);
+BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters);
 
 std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
                                                                 const BasinOptions& options);
 
 struct BasinResult {
   std::vector<std::string> columns;
-  std::vector<std::string> rows;  // CSV rows, index order (MPI: rank 0 only)
+  std::vector<BasinPoint> points;  // index order (MPI: rank 0 only)
   std::map<std::string, std::map<std::string, std::size_t>> counts;  // class, reason
   PlantKind plant = PlantKind::kPlanar;
   double initial_depth = 0.0;

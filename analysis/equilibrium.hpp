@@ -36,6 +36,8 @@ struct EquilibriumOptions {
 // |e| < cancel_tolerance), stalled (the screw vanishes with |e| > 0), not_found.
 enum class EquilibriumKind { kConverged, kStalled, kNotFound };
 const char* to_string(EquilibriumKind kind);
+inline constexpr EquilibriumKind kEquilibriumKinds[] = {
+    EquilibriumKind::kConverged, EquilibriumKind::kStalled, EquilibriumKind::kNotFound};
 
 struct EquilibriumResult {
   bool found = false;

@@ -32,6 +32,9 @@ struct StabilityOptions {
 // real part within the margin of 0), no_equilibrium.
 enum class StabilityVerdict { kStable, kUnstable, kMarginal, kNoEquilibrium };
 const char* to_string(StabilityVerdict verdict);
+inline constexpr StabilityVerdict kStabilityVerdicts[] = {
+    StabilityVerdict::kStable, StabilityVerdict::kUnstable, StabilityVerdict::kMarginal,
+    StabilityVerdict::kNoEquilibrium};
 
 struct StabilityResult {
   StabilityVerdict verdict = StabilityVerdict::kNoEquilibrium;

@@ -9,28 +9,6 @@
 namespace slvs::inline analysis {
 namespace {
 
-// Cells of a row, comma separated.
-class Cells {
- public:
-  void number(double v) { add(format_number(v)); }
-  void optional_number(bool present, double v) { add(present ? format_number(v) : std::string()); }
-  void text(std::string_view v) { add(csv_text(v)); }
-  void flag(bool v) { add(v ? "1" : "0"); }
-  void empty(int n = 1) {
-    for (int i = 0; i < n; ++i) add("");
-  }
-  std::string take() { return std::move(out_); }
-
- private:
-  void add(const std::string& cell) {
-    if (!first_) out_ += ',';
-    first_ = false;
-    out_ += cell;
-  }
-  std::string out_;
-  bool first_ = true;
-};
-
 std::string range_text(const ParamRange& r) {
   std::string s = r.key;
   s += '=';
@@ -161,37 +139,85 @@ std::vector<std::string> sweep_columns(const SweepOptions& o) {
   return c;
 }
 
-std::string sweep_cells(const SweepOptions& o, const SweepPoint& p) {
-  Cells c;
-  for (const double v : p.values) c.number(v);
-  c.text(to_string(p.outcome));
-  c.text(p.message);
-  const bool analysed = p.outcome == SweepOutcome::kOk;
-  if (!analysed) {
-    c.empty(16);
+SweepRecord sweep_record(const SweepPoint& p) {
+  SweepRecord r;
+  r.index = p.index;
+  r.values = p.values;
+  r.outcome = p.outcome;
+  r.message = p.message;
+  if (p.outcome != SweepOutcome::kOk) return r;
+  const EquilibriumResult& eq = p.equilibrium;
+  r.eq_kind = eq.kind;
+  if (eq.found) {
+    r.eq_tilt_deg = eq.tilt_deg;
+    r.eq_depth = eq.depth;
+    r.eq_tilt_error_deg = eq.tilt_error_deg;
+    r.eq_depth_error = eq.depth_error;
+    r.eq_error_norm = eq.error_norm;
+  }
+  const StabilityResult& st = p.stability;
+  r.stability = st.verdict;
+  if (!st.eigenvalues.empty()) r.stability_max_real = st.max_real_part;
+  if (!st.interaction_eigenvalues.empty()) r.lhat_l_min_real = st.min_interaction_real_part;
+  r.simulation = p.simulation;
+  return r;
+}
+
+namespace {
+constexpr int kAnalysisCells = 16;  // eq_kind ... sim_final_error_norm
+}  // namespace
+
+std::string sweep_cells(const SweepRecord& r) {
+  CellWriter c;
+  for (const double v : r.values) c.number(v);
+  c.text(to_string(r.outcome));
+  c.text(r.message);
+  if (r.outcome != SweepOutcome::kOk) {
+    c.empty(kAnalysisCells);
     return c.take();
   }
-  const EquilibriumResult& eq = p.equilibrium;
-  c.text(to_string(eq.kind));
-  c.optional_number(eq.found, eq.tilt_deg);
-  c.optional_number(eq.found, eq.depth);
-  c.optional_number(eq.found, eq.tilt_error_deg);
-  c.optional_number(eq.found, eq.depth_error);
-  c.optional_number(eq.found, eq.error_norm);
-  const StabilityResult& st = p.stability;
-  c.text(to_string(st.verdict));
-  c.optional_number(!st.eigenvalues.empty(), st.max_real_part);
-  c.optional_number(!st.interaction_eigenvalues.empty(), st.min_interaction_real_part);
-  const SimulationSummary& sim = p.simulation;
+  c.text(to_string(r.eq_kind));
+  for (const auto* v :
+       {&r.eq_tilt_deg, &r.eq_depth, &r.eq_tilt_error_deg, &r.eq_depth_error, &r.eq_error_norm})
+    c.optional_number(*v);
+  c.text(to_string(r.stability));
+  c.optional_number(r.stability_max_real);
+  c.optional_number(r.lhat_l_min_real);
+  const SimulationSummary& sim = r.simulation;
   c.text(to_string(sim.reason));
   c.text(sim.detail);
   c.flag(sim.converged);
-  c.number(sim.t_final);
-  c.number(sim.final_tilt_deg);
-  c.number(sim.final_depth);
-  c.number(sim.final_error_norm);
-  (void)o;
+  for (const double v : {sim.t_final, sim.final_tilt_deg, sim.final_depth, sim.final_error_norm})
+    c.number(v);
   return c.take();
+}
+
+SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) {
+  CellReader c(row);
+  SweepRecord r;
+  r.index = c.index();
+  for (std::size_t k = 0; k < parameters; ++k) r.values.push_back(c.number());
+  r.outcome = c.choice(kSweepOutcomes);
+  r.message = c.text();
+  if (r.outcome != SweepOutcome::kOk) {
+    c.skip(kAnalysisCells);
+  } else {
+    r.eq_kind = c.choice(kEquilibriumKinds);
+    for (auto* v :
+         {&r.eq_tilt_deg, &r.eq_depth, &r.eq_tilt_error_deg, &r.eq_depth_error, &r.eq_error_norm})
+      *v = c.optional_number();
+    r.stability = c.choice(kStabilityVerdicts);
+    r.stability_max_real = c.optional_number();
+    r.lhat_l_min_real = c.optional_number();
+    SimulationSummary& sim = r.simulation;
+    sim.reason = c.choice(kStopReasons);
+    sim.detail = c.text();
+    sim.converged = c.flag();
+    for (double* v : {&sim.t_final, &sim.final_tilt_deg, &sim.final_depth, &sim.final_error_norm})
+      *v = c.number();
+  }
+  c.finish();
+  return r;
 }
 
 std::vector<std::pair<std::string, std::string>> sweep_manifest(const Scenario& base,
@@ -236,18 +262,25 @@ SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
   const std::vector<ScenarioKey> keys = sweep_keys(options);
   result.run = run_points(
       sweep_size(options),
-      [&](std::size_t i) { return sweep_cells(options, sweep_point(base, options, keys, i)); },
+      [&](std::size_t i) { return sweep_cells(sweep_record(sweep_point(base, options, keys, i))); },
       run);
-  result.rows = std::move(result.run.rows);
-  result.run.rows.clear();
-  if (result.run.root)
-    result.counts = tally_columns(result.rows, result.columns,
-                                  {"outcome", "eq_kind", "stability", "sim_reason"});
+  result.points = records_from_rows(
+      result.run, [&](std::string_view row) { return sweep_record_from_row(row, keys.size()); });
+  for (const SweepRecord& r : result.points) {
+    const bool analysed = r.outcome == SweepOutcome::kOk;  // else the cells are empty: ""
+    ++result.counts["outcome"][to_string(r.outcome)];
+    ++result.counts["eq_kind"][analysed ? to_string(r.eq_kind) : ""];
+    ++result.counts["stability"][analysed ? to_string(r.stability) : ""];
+    ++result.counts["sim_reason"][analysed ? to_string(r.simulation.reason) : ""];
+  }
   return result;
 }
 
 std::string sweep_csv(const SweepResult& result) {
-  return csv_document(result.columns, result.rows);
+  std::vector<std::string> rows;
+  for (const SweepRecord& r : result.points)
+    rows.push_back(std::to_string(r.index) + ',' + sweep_cells(r));
+  return csv_document(result.columns, rows);
 }
 
 }  // namespace slvs::inline analysis

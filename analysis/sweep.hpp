@@ -44,6 +44,7 @@
 #include <vector>
 
 #include <slvs/analysis/equilibrium.hpp>
+#include <slvs/analysis/point_cells.hpp>
 #include <slvs/analysis/stability.hpp>
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario_key.hpp>
@@ -64,6 +65,8 @@ struct SweepOptions {
 // error (anything else thrown).
 enum class SweepOutcome { kOk, kInvalid, kError };
 const char* to_string(SweepOutcome outcome);
+inline constexpr SweepOutcome kSweepOutcomes[] = {SweepOutcome::kOk, SweepOutcome::kInvalid,
+                                                  SweepOutcome::kError};
 
 struct SweepPoint {
   std::size_t index = 0;
@@ -75,9 +78,27 @@ struct SweepPoint {
   SimulationSummary simulation;
 };
 
+// One row of sweep.csv, typed (sweep_record): what a sweep keeps of a point. The journal and MPI
+// carry it as sweep_cells text, read back once on rank 0 (sweep_record_from_row).
+struct SweepRecord {
+  std::size_t index = 0;
+  std::vector<double> values;
+  SweepOutcome outcome = SweepOutcome::kError;
+  std::string message;
+  // The analysis, when outcome is ok (else the defaults):
+  EquilibriumKind eq_kind = EquilibriumKind::kNotFound;
+  // Present when an equilibrium was found.
+  std::optional<double> eq_tilt_deg, eq_depth, eq_tilt_error_deg, eq_depth_error, eq_error_norm;
+  StabilityVerdict stability = StabilityVerdict::kNoEquilibrium;
+  std::optional<double> stability_max_real, lhat_l_min_real;  // present when computed
+  SimulationSummary simulation;  // reason, detail, converged, t_final, final tilt/depth/|e|
+};
+
+SweepRecord sweep_record(const SweepPoint& point);
+
 struct SweepResult {
   std::vector<std::string> columns;
-  std::vector<std::string> rows;  // CSV rows, index order (MPI: rank 0 only)
+  std::vector<SweepRecord> points;  // index order (MPI: rank 0 only)
   // counts[column][value] for outcome, eq_kind, stability, sim_reason (rank 0 only).
   std::map<std::string, std::map<std::string, std::size_t>> counts;
   PointRunResult run;  // timing, threads, processes, resumed points
@@ -104,9 +125,12 @@ SweepPoint sweep_point(const Scenario& base, const SweepOptions& options,
 // The same, resolving the keys first.
 SweepPoint sweep_point(const Scenario& base, const SweepOptions& options, std::size_t index);
 
-// The CSV header cells, and the cells of one point after its index.
+// The CSV header cells; the cells of one record after its index; the record of a row
+// "<index>,<cells>" (throws std::invalid_argument for a row sweep_cells did not write, naming the
+// cell). sweep_cells(sweep_record_from_row(r, n)) is r's cells, byte for byte.
 std::vector<std::string> sweep_columns(const SweepOptions& options);
-std::string sweep_cells(const SweepOptions& options, const SweepPoint& point);
+std::string sweep_cells(const SweepRecord& record);
+SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters);
 
 // The key=value lines identifying a sweep for the resume journal: base scenario, ranges, mode,
 // seed, analysis options, columns, number of points.

@@ -16,6 +16,7 @@
 #include <slvs/io/plot_script.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
@@ -31,26 +32,21 @@ namespace {
 using json = nlohmann::ordered_json;
 
 struct BasinCli {
-  std::string scenario;
+  ScenarioInput input;
   std::vector<std::string> grids;
   std::vector<std::string> params;
-  std::vector<std::string> overrides;
-  std::string out;
-  int threads = 0;
-  bool resume = false;
-  bool full_pose = false;
+  OutputOption out;
   bool no_plot = false;
-  bool quiet = false;
-  CLI::Option* out_option = nullptr;
+  BasinOptions options;  // --full-pose, --threads, --resume, --quiet bound here
 };
 
 json range_json(const ParamRange& r) {
   return {{"key", r.key}, {"lo", json_number(r.lo)}, {"hi", json_number(r.hi)}, {"count", r.count}};
 }
 
-int run(const BasinCli& cli) {
-  const Scenario base = load_scenario_file(cli.scenario, cli.overrides);
-  BasinOptions options;
+int run(BasinCli& cli) {
+  const Scenario base = cli.input.load();
+  BasinOptions& options = cli.options;
   std::set<std::string> seen;
   for (const std::string& text : cli.grids) {
     ParamRange r = parse_param_range(text, "--grid", true);
@@ -68,16 +64,11 @@ int run(const BasinCli& cli) {
   }
   for (const std::string& text : cli.params)
     options.params.push_back(parse_param_range(text, "--param", true));
-  options.full_pose = cli.full_pose;
   (void)prepare_basin(base, options);  // every input error before any output
 
-  const std::string out =
-      cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-basin";
-  run_on_root([&] { StagedDirectory probe(out, "basin"); });  // a bad --out: every rank stops
-  options.run.threads = cli.threads;
+  const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-basin");
+  CommandOutputs::probe(out, "basin");
   options.run.journal_dir = journal_directory_for(out);
-  options.run.resume = cli.resume;
-  options.run.progress = !cli.quiet;
   options.run.label = "basin";
 
   const BasinResult result = run_basin(base, options);
@@ -87,68 +78,41 @@ int run(const BasinCli& cli) {
   if (!cli.no_plot) files.push_back("basin.png");
   json axes = json::array();
   for (const ParamRange& r : result.axes) axes.push_back(range_json(r));
-  json counts = json::object();
-  for (const auto& [column, values] : result.counts) {
-    json c = json::object();
-    for (const auto& [value, n] : values) c[value.empty() ? std::string("none") : value] = n;
-    counts[column] = c;
-  }
   json params = json::array();
   for (const ParamRange& r : options.params) params.push_back(r.key);
-  const json summary = {
-      {"command", "basin"},
-      {"scenario", base.name},
-      {"scenario_file", cli.scenario},
-      {"overrides", cli.overrides},
-      {"plant", to_string(result.plant)},
-      {"feature_set", slvs::to_string(base.task.features)},
-      {"initial_depth", json_number(result.initial_depth)},
-      {"axes", axes},
-      {"params", params},
-      {"stall_ratio", json_number(options.stall_ratio)},
-      {"boundary_margin", json_number(options.boundary_margin)},
-      {"tolerance", json_number(base.simulation.tolerance)},
-      {"points", result.rows.size()},
-      {"columns", result.columns},
-      {"counts", counts},
-      {"timing",
-       {{"seconds", json_number(result.run.seconds)},
-        {"points_per_second",
-         json_number(result.run.seconds > 0 ? double(result.run.computed) / result.run.seconds
-                                            : 0.0)},
-        {"computed", result.run.computed},
-        {"resumed", result.run.resumed},
-        {"threads", result.run.threads},
-        {"processes", result.run.processes}}},
-      {"files", files}};
+  const json summary = {{"command", "basin"},
+                        {"scenario", base.name},
+                        {"scenario_file", cli.input.file},
+                        {"overrides", cli.input.overrides},
+                        {"plant", to_string(result.plant)},
+                        {"feature_set", slvs::to_string(base.task.features)},
+                        {"initial_depth", json_number(result.initial_depth)},
+                        {"axes", axes},
+                        {"params", params},
+                        {"stall_ratio", json_number(options.stall_ratio)},
+                        {"boundary_margin", json_number(options.boundary_margin)},
+                        {"tolerance", json_number(base.simulation.tolerance)},
+                        {"points", result.points.size()},
+                        {"columns", result.columns},
+                        {"counts", counts_json(result.counts)},
+                        {"timing", timing_json(result.run)},
+                        {"files", files}};
 
-  StagedDirectory staged(out, "basin");
-  write_file_atomic(staged.file("basin.csv"), basin_csv(result));
-  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
-  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
-  if (!cli.no_plot)
-    run_plot_script(plot_interpreter(), basin_plot_script(),
-                    {staged.file("basin.csv").string(), staged.file("summary.json").string(),
-                     staged.file("basin.png").string()},
-                    staged.file("basin.png"));
-  staged.commit();
+  CommandOutputs outputs(out, "basin");
+  outputs.write("basin.csv", basin_csv(result));
+  outputs.write("summary.json", summary.dump(2) + "\n");
+  outputs.write("scenario.toml", scenario_to_toml(base));
+  if (!cli.no_plot) outputs.plot(basin_plot_script(), {"basin.csv", "summary.json"}, "basin.png");
+  outputs.commit();
   remove_journal(options.run.journal_dir);
 
-  std::string shown = out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
   std::string shape;
   for (const ParamRange& r : result.axes)
     shape += (shape.empty() ? "" : " x ") + std::to_string(r.count) + " " + r.key;
-  std::string classes;
-  if (const auto it = result.counts.find("class"); it != result.counts.end())
-    for (const auto& [value, n] : it->second)
-      classes += (classes.empty() ? "" : ", ") + value + " " + std::to_string(n);
-  std::cout << "basin '" << base.name << "': " << result.rows.size() << " starts (" << shape
+  std::cout << "basin '" << base.name << "': " << result.points.size() << " starts (" << shape
             << "), " << to_string(result.plant) << " plant\n"
-            << "  classes:     " << classes << "\n"
-            << "  outputs:     " << shown << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
-  std::cout << ")" << std::endl;
+            << "  classes:     " << counts_line(result.counts, "class") << "\n"
+            << "  outputs:     " << outputs.listing() << std::endl;
   return 0;
 }
 
@@ -159,9 +123,7 @@ const CommandRegistration kBasin("basin", [](CLI::App& app) {
       "Simulate from a grid of initial tilts about the camera x and y axes (and depths) and "
       "classify each start (converged, stalled, spot_lost, diverged, time_limit); writes "
       "basin.csv, summary.json, scenario.toml, basin.png");
-  sub->add_option("--scenario", cli->scenario, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
+  add_scenario_input(*sub, cli->input);
   sub->add_option("--grid", cli->grids,
                   "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
                   "default: the scenario's initial depth)")
@@ -170,14 +132,11 @@ const CommandRegistration kBasin("basin", [](CLI::App& app) {
   sub->add_option("--param", cli->params, "Also vary a numeric scenario key (grid)")
       ->type_name("KEY=LO:HI:N")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cli->out_option = sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-                        ->type_name("DIR")
-                        ->default_str("results/<scenario name>-basin");
-  add_set_option(*sub, cli->overrides);
-  add_point_run_options(*sub, cli->threads, cli->resume, cli->quiet);
-  sub->add_flag("--full-pose", cli->full_pose,
+  add_out_option(*sub, cli->out, "results/<scenario name>-basin");
+  add_point_run_options(*sub, cli->options.run);
+  sub->add_flag("--full-pose", cli->options.full_pose,
                 "Simulate the full camera pose even where the reduced planar model applies");
-  sub->add_flag("--no-plot", cli->no_plot, "Do not write basin.png (no Python needed)");
+  add_no_plot_flag(*sub, cli->no_plot, "basin.png");
   return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
 });
 

@@ -26,6 +26,7 @@
 #include <slvs/verify/certify_polynomial.hpp>
 #include <slvs/verify/certify_servo.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "commands.hpp"
 #include "plot.hpp"
@@ -37,20 +38,18 @@ std::string_view certify_plot_script();  // apps/certify_plot.py, embedded at bu
 namespace {
 
 struct CertifyCli {
-  std::string scenario;
+  ScenarioInput input;
   std::vector<std::string> params;
-  std::vector<std::string> overrides;
   std::string lyapunov = "quadratic";
   double budget = 60.0;
   long max_boxes = 0;
   double level = 0.0;
   int threads = 0;
-  std::string out;
+  OutputOption out;
   int slice_points = 15;
   bool improve = false;
   bool no_plot = false;
   bool quiet = false;
-  CLI::Option* out_option = nullptr;
   CLI::Option* level_option = nullptr;
   CLI::Option* budget_option = nullptr;
 };
@@ -122,7 +121,7 @@ std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
 }
 
 int run(const CertifyCli& cli) {
-  const Scenario base = load_scenario_file(cli.scenario, cli.overrides);
+  const Scenario base = cli.input.load();
   if (cli.params.empty()) throw AnalysisError("--param: at least one KEY=LO:HI is required");
   std::vector<ServoParameterRange> ranges;
   for (const std::string& text : cli.params) {
@@ -139,9 +138,8 @@ int run(const CertifyCli& cli) {
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
   if (cli.level_option->count() > 0 && !(cli.level > 0.0))
     throw AnalysisError("--level: must be > 0");
-  const std::string out =
-      cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-certify";
-  { StagedDirectory probe(out, "certify"); }  // refuses a bad --out; leaves nothing
+  const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
+  CommandOutputs::probe(out, "certify");
 
   ServoCertifyOptions options;
   options.kind = cli.lyapunov == "error" ? CandidateKind::kError : CandidateKind::kQuadratic;
@@ -160,24 +158,17 @@ int run(const CertifyCli& cli) {
   const ServoCertificate cert = certify_servo(base, ranges, options);
   const CertifyResult& r = cert.result;
 
-  const std::string certificate = certificate_json(cert);
-  std::vector<std::string> files{"certificate.json", "run.json", "scenario.toml"};
-  StagedDirectory staged(out, "certify");
-  write_file_atomic(staged.file("certificate.json"), certificate);
-  write_file_atomic(staged.file("run.json"), run_json(r, cert.seconds));
-  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
+  CommandOutputs outputs(out, "certify");
+  outputs.write("certificate.json", certificate_json(cert));
+  outputs.write("run.json", run_json(r, cert.seconds));
+  outputs.write("scenario.toml", scenario_to_toml(base));
   if (!cli.no_plot) {
-    write_file_atomic(staged.file("basin_slices.csv"),
-                      basin_slices(cert, base, ranges, cli.slice_points, cli.quiet));
-    run_plot_script(
-        plot_interpreter(), certify_plot_script(),
-        {staged.file("certificate.json").string(), staged.file("basin_slices.csv").string(),
-         staged.file("certificate.png").string()},
-        staged.file("certificate.png"));
-    files.push_back("basin_slices.csv");
-    files.push_back("certificate.png");
+    outputs.write("basin_slices.csv",
+                  basin_slices(cert, base, ranges, cli.slice_points, cli.quiet));
+    outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
+                 "certificate.png");
   }
-  staged.commit();
+  outputs.commit();
 
   std::cout << "certify '" << base.name << "': " << r.verdict;
   if (!r.detail.empty()) std::cout << " (" << r.detail << ")";
@@ -198,11 +189,7 @@ int run(const CertifyCli& cli) {
       std::cout << ")\n";
     }
   }
-  std::string shown = out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
-  std::cout << "  outputs:     " << shown << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
-  std::cout << ")" << std::endl;
+  std::cout << "  outputs:     " << outputs.listing() << std::endl;
   return r.verdict == "certified" ? 0 : 1;
 }
 
@@ -239,9 +226,7 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
       "Prove a region of attraction {V <= c} of the planar loop for every parameter in a box "
       "(interval branch and bound); writes certificate.json, scenario.toml, basin_slices.csv, "
       "certificate.png");
-  sub->add_option("--scenario", cli->scenario, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
+  add_scenario_input(*sub, cli->input);
   sub->add_option("--param", cli->params,
                   "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
                   "errors.v0_offset, controller.gain")
@@ -271,12 +256,9 @@ const CommandRegistration kCertify("certify", [](CLI::App& app) {
   sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
       ->type_name("N")
       ->check(CLI::Range(2, 200));
-  cli->out_option = sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-                        ->type_name("DIR")
-                        ->default_str("results/<scenario name>-certify");
-  add_set_option(*sub, cli->overrides);
-  sub->add_flag("--no-plot", cli->no_plot, "No basin slices and no certificate.png");
-  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
+  add_out_option(*sub, cli->out, "results/<scenario name>-certify");
+  add_no_plot_flag(*sub, cli->no_plot, "basin_slices.csv and certificate.png");
+  add_quiet_flag(*sub, cli->quiet);
   return RegisteredCommand{sub, [cli] { return run(*cli); }};
 });
 
@@ -291,7 +273,7 @@ struct FieldCli {
   double level = 0.0;
   double eps = 0.0;
   int threads = 0;
-  std::string out;
+  OutputOption out;
   bool quiet = false;
   CLI::Option* level_option = nullptr;
   CLI::Option* eps_option = nullptr;
@@ -351,19 +333,19 @@ int run_field(const FieldCli& cli) {
   }
   if (!cli.quiet)
     o.progress = [](const std::string& line) { std::cerr << "certify-field: " << line << "\n"; };
-  const std::string out = cli.out.empty() ? "results/field-certify" : cli.out;
-  { StagedDirectory probe(out, "certify-field"); }
+  const std::string out = cli.out.or_default("results/field-certify");
+  CommandOutputs::probe(out, "certify-field");
   const PolynomialCertificate cert = certify_polynomial(field, Box(lo, hi), P, center, o);
-  StagedDirectory staged(out, "certify-field");
-  write_file_atomic(staged.file("certificate.json"), polynomial_certificate_json(cert));
-  write_file_atomic(staged.file("run.json"), run_json(cert.result, cert.seconds));
-  staged.commit();
+  CommandOutputs outputs(out, "certify-field");
+  outputs.write("certificate.json", polynomial_certificate_json(cert));
+  outputs.write("run.json", run_json(cert.result, cert.seconds));
+  outputs.commit();
   const CertifyResult& r = cert.result;
   std::cout << "certify-field '" << cli.file << "': " << r.verdict;
   if (!r.detail.empty()) std::cout << " (" << r.detail << ")";
   std::cout << "\n  level c:     " << r.level << "  (eps " << r.eps
             << ")\n  leaves:      " << r.stats.leaves << " shell, " << r.stats.local
-            << " local\n  outputs:     " << out << "/ (certificate.json, run.json)" << std::endl;
+            << " local\n  outputs:     " << outputs.listing() << std::endl;
   return r.verdict == "certified" ? 0 : 1;
 }
 
@@ -386,10 +368,8 @@ const CommandRegistration kCertifyField("certify-field", [](CLI::App& app) {
       sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
   cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
   sub->add_option("--threads", cli->threads, "Threads (default 0: all cores)")->type_name("T");
-  sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-      ->type_name("DIR")
-      ->default_str("results/field-certify");
-  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
+  add_out_option(*sub, cli->out, "results/field-certify");
+  add_quiet_flag(*sub, cli->quiet);
   return RegisteredCommand{sub, [cli] { return run_field(*cli); }};
 });
 
@@ -407,7 +387,7 @@ const CommandRegistration kCheck("check-certificate", [](CLI::App& app) {
       ->type_name("N")
       ->check(CLI::Range(0, 64));
   sub->add_flag("--first-failure", cli->first_failure, "Stop at the first failure");
-  sub->add_flag("--quiet", cli->quiet, "No progress lines on stderr");
+  add_quiet_flag(*sub, cli->quiet);
   return RegisteredCommand{sub, [cli] { return run_check(*cli); }};
 });
 

@@ -6,19 +6,15 @@
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/servo/servo_system.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "json_output.hpp"
 
 namespace slvs::cli {
 namespace {
 
-struct FeaturesCli {
-  std::string scenario;
-  std::vector<std::string> overrides;
-};
-
-int run(const FeaturesCli& cli) {
-  const Scenario scenario = load_scenario_file(cli.scenario, cli.overrides);
+int run(const ScenarioInput& input) {
+  const Scenario scenario = input.load();
   const ServoSystem sys = build_servo_system(scenario);
   const Pose<double> start = pose_from_position_rotation_deg<double>(
       scenario.task.initial_position, scenario.task.initial_rotation_deg);
@@ -28,15 +24,12 @@ int run(const FeaturesCli& cli) {
 }
 
 const CommandRegistration kFeatures("features", [](CLI::App& app) {
-  auto cli = std::make_shared<FeaturesCli>();
+  auto cli = std::make_shared<ScenarioInput>();
   CLI::App* sub = app.add_subcommand(
       "features",
       "Print the features, error, interaction matrices and spots at the scenario's initial pose "
       "as JSON");
-  sub->add_option("--scenario", cli->scenario, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
-  add_set_option(*sub, cli->overrides);
+  add_scenario_input(*sub, *cli);
   return RegisteredCommand{sub, [cli] { return run(*cli); }};
 });
 

@@ -22,6 +22,7 @@
 #include <slvs/io/plot_script.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
@@ -36,10 +37,9 @@ namespace {
 using json = nlohmann::ordered_json;
 
 struct OptimiseCli {
-  std::string scenario;
-  std::vector<std::string> overrides;
+  ScenarioInput input;
   std::vector<std::string> objectives;
-  std::string out;
+  OutputOption out;
   std::string features;
   int lasers = 4;
   bool symmetric = false;
@@ -60,7 +60,6 @@ struct OptimiseCli {
   bool no_symmetric_seed = false;
   unsigned long seed = 1;
   bool no_plot = false, quiet = false, progress = false;
-  CLI::Option* out_option = nullptr;
   CLI::Option* min_depth_option = nullptr;
   CLI::Option* max_depth_option = nullptr;
 };
@@ -169,7 +168,7 @@ std::string fmt(double v) {
 }
 
 int run_optimise(OptimiseCli& o) {
-  Scenario scenario = load_scenario_file(o.scenario, o.overrides);
+  Scenario scenario = o.input.load();
   LayoutProblem p;
   p.objectives = parse_objectives(o.objectives);
   if (o.lasers < 3 || o.lasers > 8)
@@ -251,10 +250,9 @@ int run_optimise(OptimiseCli& o) {
     s.progress = [](const std::string& m) { std::cerr << "optimise: " << m << std::endl; };
 
   const LayoutEvaluator evaluator(p);  // validates the settings
-  const std::string out =
-      o.out_option->count() ? o.out : "results/optimise-" + output_name(scenario.name);
+  const std::string out = o.out.or_default("results/optimise-" + output_name(scenario.name));
   // Staged before the search, so that a bad --out fails at once; removed on any error.
-  StagedDirectory staged(out, "optimise");
+  CommandOutputs outputs(out, "optimise");
   const LayoutResult r = optimise_layout(evaluator, s);
 
   // The layout scenario must run as it is written.
@@ -304,7 +302,7 @@ int run_optimise(OptimiseCli& o) {
   json report = {
       {"command", "optimise"},
       {"scenario", scenario.name},
-      {"scenario_file", o.scenario},
+      {"scenario_file", o.input.file},
       {"lasers", p.lasers},
       {"features", to_string(p.features)},
       {"features_choice", features_note},
@@ -364,24 +362,17 @@ int run_optimise(OptimiseCli& o) {
         {"time_limited", r.time_limited},
         {"starts", starts}}}};
 
-  std::vector<std::string> files{"layout.toml", "report.json"};
-  write_file_atomic(staged.file("layout.toml"), r.scenario_toml);
-  write_file_atomic(staged.file("report.json"), report.dump(2) + "\n");
+  outputs.write("layout.toml", r.scenario_toml);
+  outputs.write("report.json", report.dump(2) + "\n");
   if (!o.no_plot) {
     std::ostringstream title;
     title << scenario.name << ": " << p.lasers << " lasers, " << to_string(p.features)
           << ", J = " << fmt(r.evaluation.objective) << " (cross " << fmt(cross_ev.objective)
           << ")";
-    run_plot_script(
-        plot_interpreter(), layout_plot_script(),
-        {staged.file("report.json").string(), staged.file("layout.png").string(), title.str()},
-        staged.file("layout.png"));
-    files.push_back("layout.png");
+    outputs.plot(layout_plot_script(), {"report.json"}, "layout.png", {title.str()});
   }
-  staged.commit();
+  outputs.commit();
 
-  std::string shown = out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
   std::ostream& os = std::cout;
   os << "optimise '" << scenario.name << "': " << p.lasers << " lasers"
      << (p.symmetric ? " (symmetric)" : "") << ", " << to_string(p.features) << " features\n";
@@ -397,9 +388,7 @@ int run_optimise(OptimiseCli& o) {
      << " px, separation " << fmt(r.evaluation.min_separation_px) << " px)\n";
   os << "  search:       " << r.evaluations << " evaluations in " << fmt(r.seconds) << " s, seed "
      << o.seed << (r.time_limited ? " (time limit reached)" : "") << "\n";
-  os << "  outputs:      " << shown << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) os << (i ? ", " : "") << files[i];
-  os << ")\n";
+  os << "  outputs:      " << outputs.listing() << "\n";
   os.flush();
   return 0;
 }
@@ -411,9 +400,7 @@ const CommandRegistration kOptimise("optimise", [](CLI::App& app) {
       "Optimise the laser layout (N lasers: origins on the mount, directions in a cone) for "
       "conditioning, decoupling, noise, worst-case tilt and/or convergence; writes layout.toml, "
       "report.json and layout.png");
-  sub->add_option("--scenario", o->scenario, "Scenario file (TOML); its surface must be a plane")
-      ->type_name("FILE")
-      ->required();
+  add_scenario_input(*sub, o->input, "Scenario file (TOML); its surface must be a plane");
   sub->add_option("--lasers", o->lasers, "Number of lasers N, 3 to 8")->default_val(4);
   sub->add_option("--objective", o->objectives,
                   "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
@@ -487,14 +474,11 @@ const CommandRegistration kOptimise("optimise", [](CLI::App& app) {
   sub->add_flag("--no-symmetric-seed", o->no_symmetric_seed,
                 "Do not seed a general search with the best symmetric layout");
   sub->add_option("--seed", o->seed, "Seed (NLopt and the random starting points)")->default_val(1);
-  o->out_option = sub->add_option("--out", o->out, "Output directory (replaced on success)")
-                      ->type_name("DIR")
-                      ->default_str("results/optimise-<scenario name>");
-  add_set_option(*sub, o->overrides);
-  sub->add_flag("--no-plot", o->no_plot, "Do not write layout.png");
+  add_out_option(*sub, o->out, "results/optimise-<scenario name>");
+  add_no_plot_flag(*sub, o->no_plot, "layout.png");
   sub->add_flag("--progress", o->progress,
                 "Progress lines on stderr even when it is not a terminal (default: only then)");
-  sub->add_flag("--quiet", o->quiet, "No progress on stderr");
+  add_quiet_flag(*sub, o->quiet);
   return RegisteredCommand{sub, [o] { return run_optimise(*o); }};
 });
 

@@ -24,6 +24,7 @@
 #include <slvs/vision/detect.hpp>
 #include <slvs/vision/render.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 
 namespace slvs::cli {
@@ -102,20 +103,16 @@ void check_render_output(const std::string& path) {
 }
 
 struct RenderCliOptions {
-  std::string scenario_file;
+  ScenarioInput input;
   std::string out;
-  std::vector<std::string> overrides;
   std::string pose = "initial";
-  std::uint64_t seed = 1;
-  double noise = RenderOptions{}.read_noise;
-  double beam_radius = RenderOptions{}.beam_radius;
-  int supersampling = RenderOptions{}.supersampling;
-  double gate = DetectorOptions{}.gate;
+  RenderOptions render;      // --seed, --noise, --beam-radius, --supersampling
+  DetectorOptions detector;  // --gate
   bool annotate = false;
 };
 
 int run_render(const RenderCliOptions& o) {
-  const Scenario scenario = load_scenario_file(o.scenario_file, o.overrides);
+  const Scenario scenario = o.input.load();
   const ServoSystem sys = build_servo_system(scenario);
   if (sys.object_task)
     throw ServoError("task.features: render needs laser features (object_points has no spots)");
@@ -124,18 +121,11 @@ int run_render(const RenderCliOptions& o) {
       o.pose == "desired" ? sys.desired_pose
                           : pose_from_position_rotation_deg<double>(
                                 scenario.task.initial_position, scenario.task.initial_rotation_deg);
-  RenderOptions ro;
-  ro.seed = o.seed;
-  ro.read_noise = o.noise;
-  ro.beam_radius = o.beam_radius;
-  ro.supersampling = o.supersampling;
-  const RenderedFrame frame = render_frame(sys, pose, ro);
+  const RenderedFrame frame = render_frame(sys, pose, o.render);
   cv::Mat image = frame.image;
   std::string detection_text;
   if (o.annotate) {
-    DetectorOptions dop;
-    dop.gate = o.gate;
-    SpotDetector detector(sys.model_camera, sys.model_sensor, dop);
+    SpotDetector detector(sys.model_camera, sys.model_sensor, o.detector);
     const DetectionResult d = detector.detect(frame.image);
     std::vector<Eigen::Vector2d> truth;
     for (const auto& t : frame.truth)
@@ -149,7 +139,7 @@ int run_render(const RenderCliOptions& o) {
   write_file_atomic(o.out, png);
 
   std::printf("scenario '%s': %s pose, %dx%d, seed %llu\n", scenario.name.c_str(), o.pose.c_str(),
-              image.cols, image.rows, static_cast<unsigned long long>(o.seed));
+              image.cols, image.rows, static_cast<unsigned long long>(o.render.seed));
   for (std::size_t k = 0; k < frame.truth.size(); ++k) {
     const SpotTruth& t = frame.truth[k];
     std::printf("  spot %zu: %-14s (%.3f, %.3f) px, peak %.0f over %.0f grey, incidence %.1f deg\n",
@@ -165,27 +155,14 @@ const CommandRegistration kRender("render", [](CLI::App& app) {
   auto o = std::make_shared<RenderCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "render", "Render one camera frame of the laser spots (PNG) at the scenario's initial pose");
-  sub->add_option("--scenario", o->scenario_file, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
+  add_scenario_input(*sub, o->input);
   sub->add_option("--out", o->out, "Output PNG (replaced on success)")
       ->type_name("FILE")
       ->required();
-  add_set_option(*sub, o->overrides);
   sub->add_option("--pose", o->pose, "Camera pose")
       ->check(CLI::IsMember({"initial", "desired"}))
-      ->default_str("initial");
-  sub->add_option("--seed", o->seed, "Noise seed")->default_str("1");
-  sub->add_option("--noise", o->noise, "Read noise, grey levels (standard deviation)")
-      ->default_str("2");
-  sub->add_option("--beam-radius", o->beam_radius, "Laser 1/e^2 beam radius, m")
-      ->default_str("0.0015");
-  sub->add_option("--supersampling", o->supersampling, "Rays per pixel along each axis")
-      ->default_str("2");
-  sub->add_option("--gate", o->gate,
-                  "Detector: maximum distance of a spot to its laser's epipolar segment, px (widen "
-                  "it for a misaligned sensor)")
-      ->default_str("20");
+      ->capture_default_str();
+  add_image_options(*sub, o->render, o->detector);
   sub->add_flag("--annotate", o->annotate,
                 "Run the detector and draw its result (segments, detections, truth)");
   return RegisteredCommand{sub, [o] { return run_render(*o); }};

@@ -17,6 +17,7 @@
 #include <slvs/io/plot_script.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
@@ -32,64 +33,34 @@ namespace {
 using json = nlohmann::ordered_json;
 
 struct SweepCli {
-  std::string scenario;
+  ScenarioInput input;
   std::vector<std::string> params;
-  std::vector<std::string> overrides;
-  std::string out;
+  OutputOption out;
   long samples = 0;
-  std::uint64_t seed = 0;
-  int threads = 0;
-  bool resume = false;
   bool no_plot = false;
-  bool quiet = false;
+  SweepOptions options;  // --seed, --threads, --resume, --quiet bound here
   CLI::Option* samples_option = nullptr;
   CLI::Option* seed_option = nullptr;
-  CLI::Option* out_option = nullptr;
 };
 
-std::string counts_line(const std::map<std::string, std::size_t>& counts) {
-  std::string line;
-  for (const auto& [value, n] : counts)
-    line += (line.empty() ? "" : ", ") + (value.empty() ? std::string("none") : value) + " " +
-            std::to_string(n);
-  return line;
-}
-
-json timing_json(const PointRunResult& run) {
-  return {{"seconds", json_number(run.seconds)},
-          {"points_per_second",
-           json_number(run.seconds > 0 ? double(run.computed) / run.seconds : 0.0)},
-          {"computed", run.computed},
-          {"resumed", run.resumed},
-          {"threads", run.threads},
-          {"processes", run.processes}};
-}
-
-int run(const SweepCli& cli) {
-  const Scenario base = load_scenario_file(cli.scenario, cli.overrides);
+int run(SweepCli& cli) {
+  const Scenario base = cli.input.load();
   if (cli.seed_option->count() > 0 && cli.samples_option->count() == 0)
     throw AnalysisError("--seed: only with --samples (Monte Carlo)");
-  SweepOptions options;
+  SweepOptions& options = cli.options;
   const bool monte_carlo = cli.samples_option->count() > 0;
   if (monte_carlo) {
     if (cli.samples < 1)
       throw AnalysisError("--samples: must be >= 1, got " + std::to_string(cli.samples));
     options.samples = std::size_t(cli.samples);
-    options.seed = cli.seed;
   }
   for (const std::string& text : cli.params)
     options.params.push_back(parse_param_range(text, "--param", !monte_carlo));
   check_sweep_options(base, options);
 
-  const std::string out =
-      cli.out_option->count() > 0 ? cli.out : "results/" + output_name(base.name) + "-sweep";
-  // Refuse a bad --out before any computation (StagedDirectory checks it; nothing is left), on
-  // every rank.
-  run_on_root([&] { StagedDirectory probe(out, "sweep"); });
-  options.run.threads = cli.threads;
+  const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-sweep");
+  CommandOutputs::probe(out, "sweep");
   options.run.journal_dir = journal_directory_for(out);
-  options.run.resume = cli.resume;
-  options.run.progress = !cli.quiet;
   options.run.label = "sweep";
 
   const SweepResult result = run_sweep(base, options);
@@ -103,40 +74,28 @@ int run(const SweepCli& cli) {
                       {"lo", json_number(r.lo)},
                       {"hi", json_number(r.hi)},
                       {"count", monte_carlo ? json(nullptr) : json(r.count)}});
-  json counts = json::object();
-  for (const auto& [column, values] : result.counts) {
-    json c = json::object();
-    for (const auto& [value, n] : values) c[value.empty() ? std::string("none") : value] = n;
-    counts[column] = c;
-  }
   const json summary = {{"command", "sweep"},
                         {"scenario", base.name},
-                        {"scenario_file", cli.scenario},
-                        {"overrides", cli.overrides},
+                        {"scenario_file", cli.input.file},
+                        {"overrides", cli.input.overrides},
                         {"mode", monte_carlo ? "monte_carlo" : "grid"},
                         {"params", params},
                         {"samples", monte_carlo ? json(*options.samples) : json(nullptr)},
                         {"seed", monte_carlo ? json(options.seed) : json(nullptr)},
-                        {"points", result.rows.size()},
+                        {"points", result.points.size()},
                         {"columns", result.columns},
-                        {"counts", counts},
+                        {"counts", counts_json(result.counts)},
                         {"timing", timing_json(result.run)},
                         {"files", files}};
 
-  StagedDirectory staged(out, "sweep");
-  write_file_atomic(staged.file("sweep.csv"), sweep_csv(result));
-  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
-  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(base));
-  if (!cli.no_plot)
-    run_plot_script(plot_interpreter(), sweep_plot_script(),
-                    {staged.file("sweep.csv").string(), staged.file("summary.json").string(),
-                     staged.file("sweep.png").string()},
-                    staged.file("sweep.png"));
-  staged.commit();
+  CommandOutputs outputs(out, "sweep");
+  outputs.write("sweep.csv", sweep_csv(result));
+  outputs.write("summary.json", summary.dump(2) + "\n");
+  outputs.write("scenario.toml", scenario_to_toml(base));
+  if (!cli.no_plot) outputs.plot(sweep_plot_script(), {"sweep.csv", "summary.json"}, "sweep.png");
+  outputs.commit();
   remove_journal(options.run.journal_dir);
 
-  std::string shown = out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
   std::string shape;
   if (monte_carlo) {
     shape = "Monte Carlo, seed " + std::to_string(options.seed);
@@ -144,19 +103,14 @@ int run(const SweepCli& cli) {
     for (const ParamRange& r : options.params)
       shape += (shape.empty() ? "grid " : " x ") + std::to_string(r.count);
   }
-  const auto count_of = [&](const char* column) {
-    const auto it = result.counts.find(column);
-    return it == result.counts.end() ? std::string() : counts_line(it->second);
-  };
-  std::cout << "sweep '" << base.name << "': " << result.rows.size() << " points (" << shape
+  const auto count_of = [&](const char* column) { return counts_line(result.counts, column); };
+  std::cout << "sweep '" << base.name << "': " << result.points.size() << " points (" << shape
             << ")\n"
             << "  outcome:     " << count_of("outcome") << "\n"
             << "  equilibrium: " << count_of("eq_kind") << "\n"
             << "  stability:   " << count_of("stability") << "\n"
             << "  simulation:  " << count_of("sim_reason") << "\n"
-            << "  outputs:     " << shown << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
-  std::cout << ")" << std::endl;
+            << "  outputs:     " << outputs.listing() << std::endl;
   return 0;
 }
 
@@ -167,9 +121,7 @@ const CommandRegistration kSweep("sweep", [](CLI::App& app) {
       "Equilibrium, local stability and a simulation at every point of a grid (or Monte Carlo "
       "sample) over numeric scenario keys; writes sweep.csv, summary.json, scenario.toml, "
       "sweep.png");
-  sub->add_option("--scenario", cli->scenario, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
+  add_scenario_input(*sub, cli->input);
   sub->add_option("--param", cli->params,
                   "Swept key and range: N values from LO to HI (grid; several --param make the "
                   "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
@@ -182,16 +134,13 @@ const CommandRegistration kSweep("sweep", [](CLI::App& app) {
                       "Monte Carlo: this many points drawn uniformly in the --param boxes (N is "
                       "then ignored)")
           ->type_name("N");
-  cli->seed_option = sub->add_option("--seed", cli->seed,
+  cli->seed_option = sub->add_option("--seed", cli->options.seed,
                                      "Monte Carlo seed (default 0): point i depends only on "
                                      "(seed, i)")
                          ->type_name("S");
-  cli->out_option = sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-                        ->type_name("DIR")
-                        ->default_str("results/<scenario name>-sweep");
-  add_set_option(*sub, cli->overrides);
-  add_point_run_options(*sub, cli->threads, cli->resume, cli->quiet);
-  sub->add_flag("--no-plot", cli->no_plot, "Do not write sweep.png (no Python needed)");
+  add_out_option(*sub, cli->out, "results/<scenario name>-sweep");
+  add_point_run_options(*sub, cli->options.run);
+  add_no_plot_flag(*sub, cli->no_plot, "sweep.png");
   return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
 });
 

@@ -28,6 +28,7 @@
 #include <slvs/servo/trajectory_io.hpp>
 #include <slvs/vision/image_loop.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "json_output.hpp"
 #include "plot.hpp"
@@ -42,16 +43,10 @@ using json = nlohmann::ordered_json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct ValidateCliOptions {
-  std::string scenario_file;
-  std::string out = "results/validate";
-  std::vector<std::string> overrides;
+  ScenarioInput input;
+  OutputOption out;
   int frames = 4;
-  std::uint64_t seed = 1;
-  double noise = RenderOptions{}.read_noise;
-  double beam_radius = RenderOptions{}.beam_radius;
-  int supersampling = RenderOptions{}.supersampling;
-  double gate = DetectorOptions{}.gate;
-  bool no_tracking = false;
+  ImageLoopOptions loop;  // --seed, --noise, --beam-radius, --supersampling, --gate, --no-tracking
   bool no_plot = false;
 };
 
@@ -127,21 +122,16 @@ cv::Mat annotated_frame(const cv::Mat& image, const std::vector<EpipolarSegment>
 
 int run_validate(const ValidateCliOptions& o) {
   if (o.frames < 0) throw std::invalid_argument("validate: --frames must be >= 0");
-  Scenario scenario = load_scenario_file(o.scenario_file, o.overrides);
+  Scenario scenario = o.input.load();
   scenario.simulation.mode = SimulationMode::kDiscrete;
   const ServoSystem sys = build_servo_system(scenario);
   if (sys.object_task)
     throw ServoError("task.features: validate needs laser features (object_points has no spots)");
-  { StagedDirectory probe(o.out, "validate"); }  // refuses a bad --out before the runs
+  const std::string out = o.out.or_default("results/validate");
+  CommandOutputs::probe(out, "validate");  // refuses a bad --out before the runs
   const double T = scenario.simulation.period;
 
-  ImageLoopOptions lo;
-  lo.render.seed = o.seed;
-  lo.render.read_noise = o.noise;
-  lo.render.beam_radius = o.beam_radius;
-  lo.render.supersampling = o.supersampling;
-  lo.tracking = !o.no_tracking;
-  lo.detector.gate = o.gate;
+  ImageLoopOptions lo = o.loop;
   validate_detector_options(lo.detector);
   validate_render_options(lo.render);
 
@@ -257,37 +247,34 @@ int run_validate(const ValidateCliOptions& o) {
                               {"count", image.spot_errors}};
   summary["feature_error_rms"] = json_number(fe_n ? std::sqrt(fe2 / double(fe_n)) : kNaN);
   summary["wrong_associations"] = image.wrong_associations;
-  summary["options"] = {{"seed", o.seed},
-                        {"read_noise", o.noise},
+  summary["options"] = {{"seed", lo.render.seed},
+                        {"read_noise", lo.render.read_noise},
                         {"electrons_per_grey", lo.render.electrons_per_grey},
-                        {"beam_radius", o.beam_radius},
-                        {"supersampling", o.supersampling},
+                        {"beam_radius", lo.render.beam_radius},
+                        {"supersampling", lo.render.supersampling},
                         {"tracking", lo.tracking},
                         {"centroid", "gaussian_fit"},
                         {"gate_px", lo.detector.gate}};
 
-  std::vector<std::string> files{"validate.csv", "summary.json", "scenario.toml"};
-  if (!o.no_plot)
-    for (const char* png : {"spot_error.png", "trajectory_difference.png", "error_norm.png"})
-      files.push_back(png);
-  StagedDirectory staged(o.out, "validate");
-  write_file_atomic(staged.file("validate.csv"), csv.str());
-  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
-  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(scenario));
-  if (!o.no_plot)
+  CommandOutputs outputs(out, "validate");
+  outputs.write("validate.csv", csv.str());
+  outputs.write("summary.json", summary.dump(2) + "\n");
+  outputs.write("scenario.toml", scenario_to_toml(scenario));
+  if (!o.no_plot) {
+    // One script, three plots, written into the staged directory.
     run_plot_script(plot_interpreter(), validate_plot_script(),
-                    {staged.file("validate.csv").string(), staged.path().string()},
-                    staged.file("error_norm.png"));
+                    {outputs.file("validate.csv").string(), outputs.staging().string()},
+                    outputs.file("error_norm.png"));
+    for (const char* png : {"spot_error.png", "trajectory_difference.png", "error_norm.png"})
+      outputs.add(png);
+  }
   for (const auto& [frame, img] : drawn) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05ld.png", frame);
-    write_file_atomic(staged.file(name), encode_png(img, "validate"));
-    files.push_back(name);
+    outputs.write(name, encode_png(img, "validate"));
   }
-  staged.commit();
+  outputs.commit();
 
-  std::string shown = o.out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
   std::cout << "scenario '" << scenario.name << "': " << slvs::to_string(scenario.task.features)
             << " features, discrete period " << T << " s, " << image.frames << " frames\n";
   std::cout << "  image loop:    " << to_string(image.summary.reason)
@@ -306,9 +293,7 @@ int run_validate(const ValidateCliOptions& o) {
             << "\n";
   std::cout << "  wall-clock time per frame: render " << fixed(image.render_ms, 2) << " ms, detect "
             << fixed(image.detect_ms, 3) << " ms\n";
-  std::cout << "  outputs: " << shown << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) std::cout << (i ? ", " : "") << files[i];
-  std::cout << ")" << std::endl;
+  std::cout << "  outputs: " << outputs.listing() << std::endl;
   return 0;
 }
 
@@ -318,30 +303,15 @@ const CommandRegistration kValidate("validate", [](CLI::App& app) {
       "validate",
       "Run the closed loop on rendered images beside the analytic discrete loop and compare them "
       "(validate.csv, summary.json, plots, annotated frames)");
-  sub->add_option("--scenario", o->scenario_file, "Scenario file (TOML)")
-      ->type_name("FILE")
-      ->required();
-  sub->add_option("--out", o->out, "Output directory (replaced on success)")
-      ->type_name("DIR")
-      ->default_str("results/validate");
-  add_set_option(*sub, o->overrides);
+  add_scenario_input(*sub, o->input);
+  add_out_option(*sub, o->out, "results/validate");
   sub->add_option("--frames", o->frames, "Annotated frames to write (evenly spaced, and the last)")
-      ->default_str("4");
-  sub->add_option("--seed", o->seed, "Noise seed")->default_str("1");
-  sub->add_option("--noise", o->noise, "Read noise, grey levels (standard deviation)")
-      ->default_str("2");
-  sub->add_option("--beam-radius", o->beam_radius, "Laser 1/e^2 beam radius, m")
-      ->default_str("0.0015");
-  sub->add_option("--supersampling", o->supersampling, "Rays per pixel along each axis")
-      ->default_str("2");
-  sub->add_option("--gate", o->gate,
-                  "Detector: maximum distance of a spot to its laser's epipolar segment, px (widen "
-                  "it for a misaligned sensor)")
-      ->default_str("20");
-  sub->add_flag("--no-tracking", o->no_tracking, "Detect every frame without tracking windows");
-  sub->add_flag("--no-plot", o->no_plot,
-                "Do not write spot_error.png, trajectory_difference.png, error_norm.png (no Python "
-                "needed)");
+      ->capture_default_str();
+  add_image_options(*sub, o->loop.render, o->loop.detector);
+  sub->add_flag_callback(
+      "--no-tracking", [loop = &o->loop] { loop->tracking = false; },
+      "Detect every frame without tracking windows");
+  add_no_plot_flag(*sub, o->no_plot, "spot_error.png, trajectory_difference.png, error_norm.png");
   return RegisteredCommand{sub, [o] { return run_validate(*o); }};
 });
 

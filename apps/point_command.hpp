@@ -1,25 +1,21 @@
 // What the point-analysis commands (slvs sweep, slvs basin) share on the command line: the run
-// options of parallel/point_runner.hpp and the MPI error rule.
+// options of parallel/point_runner.hpp, the MPI error rule, and the summaries of their counts and
+// timing.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <string>
 
 #include <slvs/parallel/point_runner.hpp>
 
 namespace slvs::cli {
 
 // --threads T (OpenMP threads per process), --resume (replay DIR.partial/), --quiet (no
-// progress on stderr).
-inline void add_point_run_options(CLI::App& command, int& threads, bool& resume, bool& quiet) {
-  command
-      .add_option("--threads", threads,
-                  "OpenMP threads per process (default: OMP_NUM_THREADS or all cores)")
-      ->type_name("T")
-      ->check(CLI::Range(1, 4096));
-  command.add_flag("--resume", resume,
-                   "Continue an interrupted run from its journal DIR.partial/ (same arguments)");
-  command.add_flag("--quiet", quiet, "No progress lines on stderr");
-}
+// progress on stderr), bound into `run`.
+void add_point_run_options(CLI::App& command, PointRunOptions& run);
 
 // Runs `command`; under MPI, an error on a rank other than 0 is left to rank 0 to report (every
 // rank sees the same input errors; errors while computing are shared between the ranks): that
@@ -33,5 +29,15 @@ int run_reporting_on_root(Command&& command) {
     return 2;
   }
 }
+
+// counts[column][value] as summary.json holds it ({"column": {"value": n}}; "" is "none").
+nlohmann::ordered_json counts_json(
+    const std::map<std::string, std::map<std::string, std::size_t>>& counts);
+// "value n, value n, ..." of one column ("" is "none"); "" when the column has no counts.
+std::string counts_line(const std::map<std::string, std::map<std::string, std::size_t>>& counts,
+                        const std::string& column);
+// summary.json's "timing": seconds, points per second, computed and resumed points, threads,
+// processes.
+nlohmann::ordered_json timing_json(const PointRunResult& run);
 
 }  // namespace slvs::cli

@@ -9,6 +9,7 @@
 #include <slvs/servo/servo_system.hpp>
 #include <slvs/servo/trajectory_io.hpp>
 
+#include "command_options.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
 #include "plot.hpp"
@@ -26,7 +27,7 @@ std::string fmt(const char* format, double value) {
 }
 
 void print_summary(std::ostream& os, const ServoSystem& sys, const SimulationResult& result,
-                   PlantKind plant, const std::string& out, const std::vector<std::string>& files) {
+                   PlantKind plant, const std::string& outputs) {
   const SimulationSummary& s = result.summary;
   os << "scenario '" << sys.scenario.name << "': " << slvs::to_string(sys.scenario.task.features)
      << " features, " << to_string(plant) << " plant, "
@@ -39,9 +40,7 @@ void print_summary(std::ostream& os, const ServoSystem& sys, const SimulationRes
   os << "  final tilt:  " << fmt("%.6g", s.final_tilt_deg) << " deg\n";
   os << "  final depth: " << fmt("%.6g", s.final_depth) << " m\n";
   os << "  steps:       " << s.steps << " (" << result.samples.size() << " samples)\n";
-  os << "  outputs:     " << out << "/ (";
-  for (std::size_t i = 0; i < files.size(); ++i) os << (i ? ", " : "") << files[i];
-  os << ")\n";
+  os << "  outputs:     " << outputs << "\n";
   os.flush();
 }
 
@@ -59,26 +58,22 @@ std::string plot_title(const json& summary) {
 int run_simulation_study(const Scenario& scenario, const std::string& out, PlantKind plant,
                          bool plot, const char* command) {
   const ServoSystem sys = build_servo_system(scenario);
-  { StagedDirectory probe(out, command); }  // refuses a bad --out before simulating
+  CommandOutputs::probe(out, command);  // refuses a bad --out before simulating
   SimulationOptions options;
   options.plant = plant;
   const SimulationResult result = simulate(sys, options);
   const json summary = summary_json(sys, result, plant);
 
-  std::vector<std::string> files{"trajectory.csv", "summary.json", "scenario.toml"};
-  StagedDirectory staged(out, command);
-  write_file_atomic(staged.file("trajectory.csv"), trajectory_csv(sys, result));
-  write_file_atomic(staged.file("summary.json"), summary.dump(2) + "\n");
-  write_file_atomic(staged.file("scenario.toml"), scenario_to_toml(sys.scenario));
+  CommandOutputs outputs(out, command);
+  outputs.write("trajectory.csv", trajectory_csv(sys, result));
+  outputs.write("summary.json", summary.dump(2) + "\n");
+  outputs.write("scenario.toml", scenario_to_toml(sys.scenario));
   if (plot) {
-    plot_trajectory(staged.file("trajectory.csv"), staged.file("plot.png"), plot_title(summary));
-    files.push_back("plot.png");
+    plot_trajectory(outputs.file("trajectory.csv"), outputs.file("plot.png"), plot_title(summary));
+    outputs.add("plot.png");
   }
-  staged.commit();
-
-  std::string shown = out;
-  while (shown.size() > 1 && shown.back() == '/') shown.pop_back();
-  print_summary(std::cout, sys, result, plant, shown, files);
+  outputs.commit();
+  print_summary(std::cout, sys, result, plant, outputs.listing());
   return 0;
 }
 

@@ -35,8 +35,8 @@ void BM_BasinPoints(benchmark::State& state) {
   std::size_t points = 0;
   for (auto _ : state) {
     const slvs::BasinResult r = slvs::run_basin(base, o);
-    benchmark::DoNotOptimize(r.rows.data());
-    points += r.rows.size();
+    benchmark::DoNotOptimize(r.points.data());
+    points += r.points.size();
   }
   state.counters["points_per_second"] =
       benchmark::Counter(double(points), benchmark::Counter::kIsRate);

@@ -40,6 +40,11 @@ enum class StopReason {
 
 // "converged", "spot_lost", ... ("" for kNone), as in summary.json and the CSV outputs.
 const char* to_string(StopReason reason);
+// Every value, in declaration order (for reading the names back).
+inline constexpr StopReason kStopReasons[] = {
+    StopReason::kNone,         StopReason::kConverged,      StopReason::kSpotLost,
+    StopReason::kLhatSingular, StopReason::kTimeLimit,      StopReason::kIntegrationFailure,
+    StopReason::kDiverged,     StopReason::kDetectionFailed};
 
 struct SimulationSample {
   double t = 0.0;

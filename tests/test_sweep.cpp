@@ -170,7 +170,8 @@ TEST(SweepPoint, MatchesDirectComputation) {
     EXPECT_NEAR(st.max_real_part, -gain, 1e-9);
     EXPECT_NEAR(st.min_interaction_real_part, 1.0, 1e-9);
     // The CSV cells of the point.
-    const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(o, p));
+    const std::vector<std::string> cells =
+        slvs::csv_split(slvs::sweep_cells(slvs::sweep_record(p)));
     const std::vector<std::string> columns = slvs::sweep_columns(o);
     ASSERT_EQ(cells.size() + 1, columns.size());
     EXPECT_EQ(std::stod(cells[0]), gain);
@@ -192,7 +193,7 @@ TEST(SweepPoint, InvalidScenarioIsARow) {
   p = slvs::sweep_point(base, o, 1);
   EXPECT_EQ(p.outcome, slvs::SweepOutcome::kInvalid);
   EXPECT_NE(p.message.find("outside_image"), std::string::npos) << p.message;
-  const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(o, p));
+  const std::vector<std::string> cells = slvs::csv_split(slvs::sweep_cells(slvs::sweep_record(p)));
   ASSERT_EQ(cells.size() + 1, slvs::sweep_columns(o).size());
   for (std::size_t c = 4; c < cells.size(); ++c) EXPECT_EQ(cells[c], "") << c;
   EXPECT_EQ(slvs::sweep_point(base, o, 5).outcome, slvs::SweepOutcome::kOk);

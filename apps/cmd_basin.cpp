@@ -74,37 +74,22 @@ int run(BasinCli& cli) {
   const BasinResult result = run_basin(base, options);
   if (!result.run.root) return 0;
 
-  std::vector<std::string> files{"basin.csv", "summary.json", "scenario.toml"};
-  if (!cli.no_plot) files.push_back("basin.png");
   json axes = json::array();
   for (const ParamRange& r : result.axes) axes.push_back(range_json(r));
   json params = json::array();
   for (const ParamRange& r : options.params) params.push_back(r.key);
-  const json summary = {{"command", "basin"},
-                        {"scenario", base.name},
-                        {"scenario_file", cli.input.file},
-                        {"overrides", cli.input.overrides},
-                        {"plant", to_string(result.plant)},
-                        {"feature_set", slvs::to_string(base.task.features)},
-                        {"initial_depth", json_number(result.initial_depth)},
-                        {"axes", axes},
-                        {"params", params},
-                        {"stall_ratio", json_number(options.stall_ratio)},
-                        {"boundary_margin", json_number(options.boundary_margin)},
-                        {"tolerance", json_number(base.simulation.tolerance)},
-                        {"points", result.points.size()},
-                        {"columns", result.columns},
-                        {"counts", counts_json(result.counts)},
-                        {"timing", timing_json(result.run)},
-                        {"files", files}};
-
-  CommandOutputs outputs(out, "basin");
-  outputs.write("basin.csv", basin_csv(result));
-  outputs.write("summary.json", summary.dump(2) + "\n");
-  outputs.write("scenario.toml", scenario_to_toml(base));
-  if (!cli.no_plot) outputs.plot(basin_plot_script(), {"basin.csv", "summary.json"}, "basin.png");
-  outputs.commit();
-  remove_journal(options.run.journal_dir);
+  const json specific = {{"plant", to_string(result.plant)},
+                         {"feature_set", slvs::to_string(base.task.features)},
+                         {"initial_depth", json_number(result.initial_depth)},
+                         {"axes", axes},
+                         {"params", params},
+                         {"stall_ratio", json_number(options.stall_ratio)},
+                         {"boundary_margin", json_number(options.boundary_margin)},
+                         {"tolerance", json_number(base.simulation.tolerance)}};
+  const std::string listing = write_point_study(
+      "basin", out, cli.input, base,
+      {basin_csv(result), result.points.size(), result.columns, result.counts, result.run},
+      specific, cli.no_plot ? std::string_view() : basin_plot_script(), options.run);
 
   std::string shape;
   for (const ParamRange& r : result.axes)
@@ -112,33 +97,32 @@ int run(BasinCli& cli) {
   std::cout << "basin '" << base.name << "': " << result.points.size() << " starts (" << shape
             << "), " << to_string(result.plant) << " plant\n"
             << "  classes:     " << counts_line(result.counts, "class") << "\n"
-            << "  outputs:     " << outputs.listing() << std::endl;
+            << "  outputs:     " << listing << std::endl;
   return 0;
 }
 
-const CommandRegistration kBasin("basin", [](CLI::App& app) {
-  auto cli = std::make_shared<BasinCli>();
-  CLI::App* sub = app.add_subcommand(
-      "basin",
-      "Simulate from a grid of initial tilts about the camera x and y axes (and depths) and "
-      "classify each start (converged, stalled, spot_lost, diverged, time_limit); writes "
-      "basin.csv, summary.json, scenario.toml, basin.png");
-  add_scenario_input(*sub, cli->input);
-  sub->add_option("--grid", cli->grids,
-                  "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
-                  "default: the scenario's initial depth)")
-      ->type_name("AXIS=LO:HI:N")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  sub->add_option("--param", cli->params, "Also vary a numeric scenario key (grid)")
-      ->type_name("KEY=LO:HI:N")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  add_out_option(*sub, cli->out, "results/<scenario name>-basin");
-  add_point_run_options(*sub, cli->options.run);
-  sub->add_flag("--full-pose", cli->options.full_pose,
-                "Simulate the full camera pose even where the reduced planar model applies");
-  add_no_plot_flag(*sub, cli->no_plot, "basin.png");
-  return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
-});
+const Command<BasinCli> kBasin(
+    "basin",
+    "Simulate from a grid of initial tilts about the camera x and y axes (and depths) and "
+    "classify each start (converged, stalled, spot_lost, diverged, time_limit); writes "
+    "basin.csv, summary.json, scenario.toml, basin.png",
+    [](CLI::App* sub, BasinCli* cli) {
+      add_scenario_input(*sub, cli->input);
+      sub->add_option("--grid", cli->grids,
+                      "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
+                      "default: the scenario's initial depth)")
+          ->type_name("AXIS=LO:HI:N")
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      sub->add_option("--param", cli->params, "Also vary a numeric scenario key (grid)")
+          ->type_name("KEY=LO:HI:N")
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      add_out_option(*sub, cli->out, "results/<scenario name>-basin");
+      add_point_run_options(*sub, cli->options.run);
+      sub->add_flag("--full-pose", cli->options.full_pose,
+                    "Simulate the full camera pose even where the reduced planar model applies");
+      add_no_plot_flag(*sub, cli->no_plot, "basin.png");
+    },
+    [](BasinCli* cli) { return run_reporting_on_root([&] { return run(*cli); }); });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -219,48 +219,47 @@ int run_check(const CheckCli& cli) {
   return r.ok ? 0 : 1;
 }
 
-const CommandRegistration kCertify("certify", [](CLI::App& app) {
-  auto cli = std::make_shared<CertifyCli>();
-  CLI::App* sub = app.add_subcommand(
-      "certify",
-      "Prove a region of attraction {V <= c} of the planar loop for every parameter in a box "
-      "(interval branch and bound); writes certificate.json, scenario.toml, basin_slices.csv, "
-      "certificate.png");
-  add_scenario_input(*sub, cli->input);
-  sub->add_option("--param", cli->params,
-                  "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
-                  "errors.v0_offset, controller.gain")
-      ->type_name("KEY=LO:HI")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  sub->add_option("--lyapunov", cli->lyapunov,
-                  "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
-      ->type_name("quadratic|error");
-  cli->budget_option =
-      sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
-          ->type_name("SECONDS");
-  sub->add_option("--max-boxes", cli->max_boxes,
-                  "Work budget: boxes evaluated in all (instead of --budget); the certificate "
-                  "then depends only on the inputs")
-      ->type_name("N")
-      ->check(CLI::Range(1L, 1000000000000L))
-      ->excludes(cli->budget_option);
-  cli->level_option =
-      sub->add_option("--level", cli->level,
-                      "Certify this level c (refused if anything fails) instead of the largest")
-          ->type_name("C");
-  sub->add_option("--threads", cli->threads,
-                  "Threads of the branch and bound (default 0: all cores; the result does not "
-                  "depend on it)")
-      ->type_name("T");
-  sub->add_flag("--improve", cli->improve, "Improve the quadratic P by NLopt first");
-  sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
-      ->type_name("N")
-      ->check(CLI::Range(2, 200));
-  add_out_option(*sub, cli->out, "results/<scenario name>-certify");
-  add_no_plot_flag(*sub, cli->no_plot, "basin_slices.csv and certificate.png");
-  add_quiet_flag(*sub, cli->quiet);
-  return RegisteredCommand{sub, [cli] { return run(*cli); }};
-});
+const Command<CertifyCli> kCertify(
+    "certify",
+    "Prove a region of attraction {V <= c} of the planar loop for every parameter in a box "
+    "(interval branch and bound); writes certificate.json, scenario.toml, basin_slices.csv, "
+    "certificate.png",
+    [](CLI::App* sub, CertifyCli* cli) {
+      add_scenario_input(*sub, cli->input);
+      sub->add_option("--param", cli->params,
+                      "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
+                      "errors.v0_offset, controller.gain")
+          ->type_name("KEY=LO:HI")
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      sub->add_option("--lyapunov", cli->lyapunov,
+                      "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
+          ->type_name("quadratic|error");
+      cli->budget_option =
+          sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
+              ->type_name("SECONDS");
+      sub->add_option("--max-boxes", cli->max_boxes,
+                      "Work budget: boxes evaluated in all (instead of --budget); the certificate "
+                      "then depends only on the inputs")
+          ->type_name("N")
+          ->check(CLI::Range(1L, 1000000000000L))
+          ->excludes(cli->budget_option);
+      cli->level_option =
+          sub->add_option("--level", cli->level,
+                          "Certify this level c (refused if anything fails) instead of the largest")
+              ->type_name("C");
+      sub->add_option("--threads", cli->threads,
+                      "Threads of the branch and bound (default 0: all cores; the result does not "
+                      "depend on it)")
+          ->type_name("T");
+      sub->add_flag("--improve", cli->improve, "Improve the quadratic P by NLopt first");
+      sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
+          ->type_name("N")
+          ->check(CLI::Range(2, 200));
+      add_out_option(*sub, cli->out, "results/<scenario name>-certify");
+      add_no_plot_flag(*sub, cli->no_plot, "basin_slices.csv and certificate.png");
+      add_quiet_flag(*sub, cli->quiet);
+    },
+    [](CertifyCli* cli) { return run(*cli); });
 
 // slvs certify-field: a polynomial vector field (certify_polynomial.hpp) from a JSON file
 //   {"system": {"kind": "polynomial", "states": n, "field": [...]},
@@ -349,47 +348,45 @@ int run_field(const FieldCli& cli) {
   return r.verdict == "certified" ? 0 : 1;
 }
 
-const CommandRegistration kCertifyField("certify-field", [](CLI::App& app) {
-  auto cli = std::make_shared<FieldCli>();
-  CLI::App* sub = app.add_subcommand(
-      "certify-field",
-      "Prove a region of attraction {V <= c} of a polynomial vector field (JSON file); writes "
-      "certificate.json and run.json");
-  sub->add_option("--field", cli->file, "Field, candidate and search box (JSON)")
-      ->type_name("FILE")
-      ->required();
-  auto* budget = sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
-                     ->type_name("SECONDS");
-  sub->add_option("--max-boxes", cli->max_boxes, "Work budget: boxes evaluated in all")
-      ->type_name("N")
-      ->check(CLI::Range(1L, 1000000000000L))
-      ->excludes(budget);
-  cli->level_option =
-      sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
-  cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
-  sub->add_option("--threads", cli->threads, "Threads (default 0: all cores)")->type_name("T");
-  add_out_option(*sub, cli->out, "results/field-certify");
-  add_quiet_flag(*sub, cli->quiet);
-  return RegisteredCommand{sub, [cli] { return run_field(*cli); }};
-});
+const Command<FieldCli> kCertifyField(
+    "certify-field",
+    "Prove a region of attraction {V <= c} of a polynomial vector field (JSON file); writes "
+    "certificate.json and run.json",
+    [](CLI::App* sub, FieldCli* cli) {
+      sub->add_option("--field", cli->file, "Field, candidate and search box (JSON)")
+          ->type_name("FILE")
+          ->required();
+      auto* budget = sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
+                         ->type_name("SECONDS");
+      sub->add_option("--max-boxes", cli->max_boxes, "Work budget: boxes evaluated in all")
+          ->type_name("N")
+          ->check(CLI::Range(1L, 1000000000000L))
+          ->excludes(budget);
+      cli->level_option =
+          sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
+      cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
+      sub->add_option("--threads", cli->threads, "Threads (default 0: all cores)")->type_name("T");
+      add_out_option(*sub, cli->out, "results/field-certify");
+      add_quiet_flag(*sub, cli->quiet);
+    },
+    [](FieldCli* cli) { return run_field(*cli); });
 
-const CommandRegistration kCheck("check-certificate", [](CLI::App& app) {
-  auto cli = std::make_shared<CheckCli>();
-  CLI::App* sub = app.add_subcommand(
-      "check-certificate",
-      "Re-verify every box of a certificate.json independently (MPFI); exit 1 on any failure");
-  sub->add_option("file", cli->file, "certificate.json")->type_name("FILE")->required();
-  sub->add_option("--threads", cli->threads, "OpenMP threads (default: all cores)")
-      ->type_name("T")
-      ->check(CLI::Range(1, 4096));
-  sub->add_option("--samples", cli->samples,
-                  "Oracle points per leaf (full-pose simulator; default 2, 0 = none)")
-      ->type_name("N")
-      ->check(CLI::Range(0, 64));
-  sub->add_flag("--first-failure", cli->first_failure, "Stop at the first failure");
-  add_quiet_flag(*sub, cli->quiet);
-  return RegisteredCommand{sub, [cli] { return run_check(*cli); }};
-});
+const Command<CheckCli> kCheck(
+    "check-certificate",
+    "Re-verify every box of a certificate.json independently (MPFI); exit 1 on any failure",
+    [](CLI::App* sub, CheckCli* cli) {
+      sub->add_option("file", cli->file, "certificate.json")->type_name("FILE")->required();
+      sub->add_option("--threads", cli->threads, "OpenMP threads (default: all cores)")
+          ->type_name("T")
+          ->check(CLI::Range(1, 4096));
+      sub->add_option("--samples", cli->samples,
+                      "Oracle points per leaf (full-pose simulator; default 2, 0 = none)")
+          ->type_name("N")
+          ->check(CLI::Range(0, 64));
+      sub->add_flag("--first-failure", cli->first_failure, "Stop at the first failure");
+      add_quiet_flag(*sub, cli->quiet);
+    },
+    [](CheckCli* cli) { return run_check(*cli); });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -15,23 +15,21 @@ struct DemoCli {
   std::string out = "results/demo";
 };
 
-const CommandRegistration kDemo("demo", [](CLI::App& app) {
-  auto cli = std::make_shared<DemoCli>();
-  CLI::App* sub = app.add_subcommand(
-      "demo",
-      "Simulate the embedded default scenario (scenarios/default.toml) and write trajectory.csv, "
-      "summary.json, scenario.toml and plot.png");
-  sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-      ->type_name("DIR")
-      ->default_str("results/demo");
-  add_set_option(*sub, cli->overrides);
-  return RegisteredCommand{
-      sub, [cli] {
-        const Scenario scenario =
-            parse_scenario(default_scenario_toml(), cli->overrides, "default scenario");
-        return run_simulation_study(scenario, cli->out, PlantKind::kFullPose, true, "demo");
-      }};
-});
+const Command<DemoCli> kDemo(
+    "demo",
+    "Simulate the embedded default scenario (scenarios/default.toml) and write trajectory.csv, "
+    "summary.json, scenario.toml and plot.png",
+    [](CLI::App* sub, DemoCli* cli) {
+      sub->add_option("--out", cli->out, "Output directory (replaced on success)")
+          ->type_name("DIR")
+          ->default_str("results/demo");
+      add_set_option(*sub, cli->overrides);
+    },
+    [](DemoCli* cli) {
+      const Scenario scenario =
+          parse_scenario(default_scenario_toml(), cli->overrides, "default scenario");
+      return run_simulation_study(scenario, cli->out, PlantKind::kFullPose, true, "demo");
+    });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -23,15 +23,12 @@ int run(const ScenarioInput& input) {
   return 0;
 }
 
-const CommandRegistration kFeatures("features", [](CLI::App& app) {
-  auto cli = std::make_shared<ScenarioInput>();
-  CLI::App* sub = app.add_subcommand(
-      "features",
-      "Print the features, error, interaction matrices and spots at the scenario's initial pose "
-      "as JSON");
-  add_scenario_input(*sub, *cli);
-  return RegisteredCommand{sub, [cli] { return run(*cli); }};
-});
+const Command<ScenarioInput> kFeatures(
+    "features",
+    "Print the features, error, interaction matrices and spots at the scenario's initial pose "
+    "as JSON",
+    [](CLI::App* sub, ScenarioInput* cli) { add_scenario_input(*sub, *cli); },
+    [](ScenarioInput* cli) { return run(*cli); });
 
 }  // namespace
 }  // namespace slvs::cli

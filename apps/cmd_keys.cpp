@@ -35,15 +35,13 @@ int run(const KeysCli& cli) {
   return 0;
 }
 
-const CommandRegistration kKeys("keys", [](CLI::App& app) {
-  auto cli = std::make_shared<KeysCli>();
-  CLI::App* sub = app.add_subcommand(
-      "keys",
-      "List every scenario key (one per line), or print the key tables of docs/scenario.md");
-  sub->add_flag("--markdown", cli->markdown,
-                "Print the key tables of docs/scenario.md (Markdown) instead");
-  return RegisteredCommand{sub, [cli] { return run(*cli); }};
-});
+const Command<KeysCli> kKeys(
+    "keys", "List every scenario key (one per line), or print the key tables of docs/scenario.md",
+    [](CLI::App* sub, KeysCli* cli) {
+      sub->add_flag("--markdown", cli->markdown,
+                    "Print the key tables of docs/scenario.md (Markdown) instead");
+    },
+    [](KeysCli* cli) { return run(*cli); });
 
 }  // namespace
 }  // namespace slvs::cli

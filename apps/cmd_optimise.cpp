@@ -393,94 +393,98 @@ int run_optimise(OptimiseCli& o) {
   return 0;
 }
 
-const CommandRegistration kOptimise("optimise", [](CLI::App& app) {
-  auto o = std::make_shared<OptimiseCli>();
-  CLI::App* sub = app.add_subcommand(
-      "optimise",
-      "Optimise the laser layout (N lasers: origins on the mount, directions in a cone) for "
-      "conditioning, decoupling, noise, worst-case tilt and/or convergence; writes layout.toml, "
-      "report.json and layout.png");
-  add_scenario_input(*sub, o->input, "Scenario file (TOML); its surface must be a plane");
-  sub->add_option("--lasers", o->lasers, "Number of lasers N, 3 to 8")->default_val(4);
-  sub->add_option("--objective", o->objectives,
-                  "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
-                  "conditioning, decoupling, noise, worst_tilt, convergence")
-      ->type_name("NAME[=W]")
-      ->required()
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  sub->add_option("--features", o->features,
-                  "Feature set for the layout: plane3d or points (default: the scenario's when it "
-                  "is one of them, else points)");
-  sub->add_flag("--symmetric", o->symmetric, "Rotational symmetry of order N (4 variables)");
-  sub->add_option("--radius", o->radius, "Mount radius R: origins inside this disc, m")
-      ->default_val(0.15);
-  sub->add_option("--mount-z", o->mount_z, "Origins on the plane z = this (camera frame), m")
-      ->default_val(0.0);
-  sub->add_option("--max-tilt", o->max_tilt,
-                  "Directions inside the cone of this half-angle about the optical axis, deg")
-      ->default_val(15.0);
-  o->min_depth_option =
-      sub->add_option("--min-depth", o->min_depth, "Zmin of the image constraint, m")
-          ->default_str("0.7 desired_depth");
-  o->max_depth_option =
-      sub->add_option("--max-depth", o->max_depth, "Zmax of the image constraint, m")
-          ->default_str("1.5 desired_depth");
-  sub->add_option("--plane-tilt", o->plane_tilt,
-                  "Plane tilts sampled by the image and separation constraints, deg")
-      ->default_val(20.0);
-  sub->add_option("--tilt-azimuths", o->tilt_azimuths, "Azimuths of the tilted samples")
-      ->default_val(8);
-  sub->add_option("--margin", o->margin, "Image margin of every spot, px")->default_val(10.0);
-  sub->add_option("--separation", o->separation, "Minimum spot separation, px")->default_val(20.0);
-  sub->add_option("--origin-separation", o->origin_separation,
-                  "Minimum distance between laser origins (housings), m; 0 = none")
-      ->default_val(0.02);
-  sub->add_option("--noise-px", o->noise_px, "Pixel noise sigma of the noise term, px")
-      ->default_val(0.5);
-  sub->add_option("--box-rotation", o->box_rotation,
-                  "worst_tilt box: sensor rotation error per axis, +- deg")
-      ->default_val(0.2);
-  sub->add_option("--box-translation", o->box_translation,
-                  "worst_tilt box: sensor translation error per axis, +- m")
-      ->default_val(0.001);
-  sub->add_option("--box-focal", o->box_focal, "worst_tilt box: focal scale error, +- relative")
-      ->default_val(0.01);
-  sub->add_option("--box-principal", o->box_principal,
-                  "worst_tilt box: principal point error per axis, +- px")
-      ->default_val(2.0);
-  sub->add_option("--convergence-tilt", o->convergence_tilt,
-                  "convergence: initial tilt, deg (default: --plane-tilt)");
-  sub->add_option("--convergence-azimuths", o->convergence_azimuths,
-                  "convergence: azimuths of the initial tilts (at Zmin and Zmax)")
-      ->default_val(4);
-  sub->add_option("--convergence-horizon", o->convergence_horizon,
-                  "convergence: the pose error is measured after this many time constants "
-                  "1/controller.gain (at most simulation.t_final)")
-      ->default_val(3.0);
-  sub->add_option("--global", o->global,
-                  "Global stage: isres, direct_l, mlsl, crs, esch, none, or an NLopt name")
-      ->default_val("isres");
-  sub->add_option("--local", o->local,
-                  "Local polish: cobyla, bobyqa, sbplx, neldermead, slsqp, mma, none, or an NLopt "
-                  "name")
-      ->default_val("cobyla");
-  sub->add_option("--starts", o->starts, "Global + local runs (each with its own seed)")
-      ->default_val(2);
-  sub->add_option("--global-evals", o->global_evals, "Evaluations per global run")
-      ->default_val(1500);
-  sub->add_option("--local-evals", o->local_evals, "Evaluations per local run")->default_val(1000);
-  sub->add_option("--max-time", o->max_time, "Time budget of the whole search, s (0 = none)")
-      ->default_val(0.0);
-  sub->add_flag("--no-symmetric-seed", o->no_symmetric_seed,
-                "Do not seed a general search with the best symmetric layout");
-  sub->add_option("--seed", o->seed, "Seed (NLopt and the random starting points)")->default_val(1);
-  add_out_option(*sub, o->out, "results/optimise-<scenario name>");
-  add_no_plot_flag(*sub, o->no_plot, "layout.png");
-  sub->add_flag("--progress", o->progress,
-                "Progress lines on stderr even when it is not a terminal (default: only then)");
-  add_quiet_flag(*sub, o->quiet);
-  return RegisteredCommand{sub, [o] { return run_optimise(*o); }};
-});
+const Command<OptimiseCli> kOptimise(
+    "optimise",
+    "Optimise the laser layout (N lasers: origins on the mount, directions in a cone) for "
+    "conditioning, decoupling, noise, worst-case tilt and/or convergence; writes layout.toml, "
+    "report.json and layout.png",
+    [](CLI::App* sub, OptimiseCli* o) {
+      add_scenario_input(*sub, o->input, "Scenario file (TOML); its surface must be a plane");
+      sub->add_option("--lasers", o->lasers, "Number of lasers N, 3 to 8")->default_val(4);
+      sub->add_option("--objective", o->objectives,
+                      "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
+                      "conditioning, decoupling, noise, worst_tilt, convergence")
+          ->type_name("NAME[=W]")
+          ->required()
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      sub->add_option(
+          "--features", o->features,
+          "Feature set for the layout: plane3d or points (default: the scenario's when it "
+          "is one of them, else points)");
+      sub->add_flag("--symmetric", o->symmetric, "Rotational symmetry of order N (4 variables)");
+      sub->add_option("--radius", o->radius, "Mount radius R: origins inside this disc, m")
+          ->default_val(0.15);
+      sub->add_option("--mount-z", o->mount_z, "Origins on the plane z = this (camera frame), m")
+          ->default_val(0.0);
+      sub->add_option("--max-tilt", o->max_tilt,
+                      "Directions inside the cone of this half-angle about the optical axis, deg")
+          ->default_val(15.0);
+      o->min_depth_option =
+          sub->add_option("--min-depth", o->min_depth, "Zmin of the image constraint, m")
+              ->default_str("0.7 desired_depth");
+      o->max_depth_option =
+          sub->add_option("--max-depth", o->max_depth, "Zmax of the image constraint, m")
+              ->default_str("1.5 desired_depth");
+      sub->add_option("--plane-tilt", o->plane_tilt,
+                      "Plane tilts sampled by the image and separation constraints, deg")
+          ->default_val(20.0);
+      sub->add_option("--tilt-azimuths", o->tilt_azimuths, "Azimuths of the tilted samples")
+          ->default_val(8);
+      sub->add_option("--margin", o->margin, "Image margin of every spot, px")->default_val(10.0);
+      sub->add_option("--separation", o->separation, "Minimum spot separation, px")
+          ->default_val(20.0);
+      sub->add_option("--origin-separation", o->origin_separation,
+                      "Minimum distance between laser origins (housings), m; 0 = none")
+          ->default_val(0.02);
+      sub->add_option("--noise-px", o->noise_px, "Pixel noise sigma of the noise term, px")
+          ->default_val(0.5);
+      sub->add_option("--box-rotation", o->box_rotation,
+                      "worst_tilt box: sensor rotation error per axis, +- deg")
+          ->default_val(0.2);
+      sub->add_option("--box-translation", o->box_translation,
+                      "worst_tilt box: sensor translation error per axis, +- m")
+          ->default_val(0.001);
+      sub->add_option("--box-focal", o->box_focal, "worst_tilt box: focal scale error, +- relative")
+          ->default_val(0.01);
+      sub->add_option("--box-principal", o->box_principal,
+                      "worst_tilt box: principal point error per axis, +- px")
+          ->default_val(2.0);
+      sub->add_option("--convergence-tilt", o->convergence_tilt,
+                      "convergence: initial tilt, deg (default: --plane-tilt)");
+      sub->add_option("--convergence-azimuths", o->convergence_azimuths,
+                      "convergence: azimuths of the initial tilts (at Zmin and Zmax)")
+          ->default_val(4);
+      sub->add_option("--convergence-horizon", o->convergence_horizon,
+                      "convergence: the pose error is measured after this many time constants "
+                      "1/controller.gain (at most simulation.t_final)")
+          ->default_val(3.0);
+      sub->add_option("--global", o->global,
+                      "Global stage: isres, direct_l, mlsl, crs, esch, none, or an NLopt name")
+          ->default_val("isres");
+      sub->add_option(
+             "--local", o->local,
+             "Local polish: cobyla, bobyqa, sbplx, neldermead, slsqp, mma, none, or an NLopt "
+             "name")
+          ->default_val("cobyla");
+      sub->add_option("--starts", o->starts, "Global + local runs (each with its own seed)")
+          ->default_val(2);
+      sub->add_option("--global-evals", o->global_evals, "Evaluations per global run")
+          ->default_val(1500);
+      sub->add_option("--local-evals", o->local_evals, "Evaluations per local run")
+          ->default_val(1000);
+      sub->add_option("--max-time", o->max_time, "Time budget of the whole search, s (0 = none)")
+          ->default_val(0.0);
+      sub->add_flag("--no-symmetric-seed", o->no_symmetric_seed,
+                    "Do not seed a general search with the best symmetric layout");
+      sub->add_option("--seed", o->seed, "Seed (NLopt and the random starting points)")
+          ->default_val(1);
+      add_out_option(*sub, o->out, "results/optimise-<scenario name>");
+      add_no_plot_flag(*sub, o->no_plot, "layout.png");
+      sub->add_flag("--progress", o->progress,
+                    "Progress lines on stderr even when it is not a terminal (default: only then)");
+      add_quiet_flag(*sub, o->quiet);
+    },
+    [](OptimiseCli* o) { return run_optimise(*o); });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -56,16 +56,15 @@ int run(const PlotCli& cli) {
   return 0;
 }
 
-const CommandRegistration kPlot("plot", [](CLI::App& app) {
-  auto cli = std::make_shared<PlotCli>();
-  CLI::App* sub = app.add_subcommand(
-      "plot", "Write DIR/plot.png from DIR/trajectory.csv (an output directory of demo/simulate)");
-  sub->add_option("dir", cli->directory, "Output directory holding trajectory.csv")
-      ->type_name("DIR");
-  sub->add_flag("--print-script", cli->print_script,
-                "Print the embedded matplotlib script instead (apps/plot_trajectory.py)");
-  return RegisteredCommand{sub, [cli] { return run(*cli); }};
-});
+const Command<PlotCli> kPlot(
+    "plot", "Write DIR/plot.png from DIR/trajectory.csv (an output directory of demo/simulate)",
+    [](CLI::App* sub, PlotCli* cli) {
+      sub->add_option("dir", cli->directory, "Output directory holding trajectory.csv")
+          ->type_name("DIR");
+      sub->add_flag("--print-script", cli->print_script,
+                    "Print the embedded matplotlib script instead (apps/plot_trajectory.py)");
+    },
+    [](PlotCli* cli) { return run(*cli); });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -151,22 +151,21 @@ int run_render(const RenderCliOptions& o) {
   return 0;
 }
 
-const CommandRegistration kRender("render", [](CLI::App& app) {
-  auto o = std::make_shared<RenderCliOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "render", "Render one camera frame of the laser spots (PNG) at the scenario's initial pose");
-  add_scenario_input(*sub, o->input);
-  sub->add_option("--out", o->out, "Output PNG (replaced on success)")
-      ->type_name("FILE")
-      ->required();
-  sub->add_option("--pose", o->pose, "Camera pose")
-      ->check(CLI::IsMember({"initial", "desired"}))
-      ->capture_default_str();
-  add_image_options(*sub, o->render, o->detector);
-  sub->add_flag("--annotate", o->annotate,
-                "Run the detector and draw its result (segments, detections, truth)");
-  return RegisteredCommand{sub, [o] { return run_render(*o); }};
-});
+const Command<RenderCliOptions> kRender(
+    "render", "Render one camera frame of the laser spots (PNG) at the scenario's initial pose",
+    [](CLI::App* sub, RenderCliOptions* o) {
+      add_scenario_input(*sub, o->input);
+      sub->add_option("--out", o->out, "Output PNG (replaced on success)")
+          ->type_name("FILE")
+          ->required();
+      sub->add_option("--pose", o->pose, "Camera pose")
+          ->check(CLI::IsMember({"initial", "desired"}))
+          ->capture_default_str();
+      add_image_options(*sub, o->render, o->detector);
+      sub->add_flag("--annotate", o->annotate,
+                    "Run the detector and draw its result (segments, detections, truth)");
+    },
+    [](RenderCliOptions* o) { return run_render(*o); });
 
 }  // namespace
 }  // namespace slvs::cli

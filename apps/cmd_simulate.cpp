@@ -20,25 +20,23 @@ struct SimulateCli {
   bool plot = false;
 };
 
-const CommandRegistration kSimulate("simulate", [](CLI::App& app) {
-  auto cli = std::make_shared<SimulateCli>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate", "Simulate a scenario file and write trajectory.csv, summary.json, scenario.toml");
-  add_scenario_input(*sub, cli->input);
-  add_out_option(*sub, cli->out, "results/<scenario name>");
-  sub->add_flag("--planar", cli->planar,
-                "Use the reduced planar plant (true plane in the camera frame) instead of the "
-                "full camera pose; laser features on a plane only");
-  sub->add_flag("--plot", cli->plot, "Also write plot.png (needs Python 3 with matplotlib)");
-  return RegisteredCommand{
-      sub, [cli] {
-        const Scenario scenario = cli->input.load();
-        const std::string out = cli->out.or_default("results/" + output_name(scenario.name));
-        return run_simulation_study(scenario, out,
-                                    cli->planar ? PlantKind::kPlanar : PlantKind::kFullPose,
-                                    cli->plot, "simulate");
-      }};
-});
+const Command<SimulateCli> kSimulate(
+    "simulate", "Simulate a scenario file and write trajectory.csv, summary.json, scenario.toml",
+    [](CLI::App* sub, SimulateCli* cli) {
+      add_scenario_input(*sub, cli->input);
+      add_out_option(*sub, cli->out, "results/<scenario name>");
+      sub->add_flag("--planar", cli->planar,
+                    "Use the reduced planar plant (true plane in the camera frame) instead of the "
+                    "full camera pose; laser features on a plane only");
+      sub->add_flag("--plot", cli->plot, "Also write plot.png (needs Python 3 with matplotlib)");
+    },
+    [](SimulateCli* cli) {
+      const Scenario scenario = cli->input.load();
+      const std::string out = cli->out.or_default("results/" + output_name(scenario.name));
+      return run_simulation_study(scenario, out,
+                                  cli->planar ? PlantKind::kPlanar : PlantKind::kFullPose,
+                                  cli->plot, "simulate");
+    });
 
 }  // namespace
 }  // namespace slvs::cli

@@ -66,35 +66,20 @@ int run(SweepCli& cli) {
   const SweepResult result = run_sweep(base, options);
   if (!result.run.root) return 0;
 
-  std::vector<std::string> files{"sweep.csv", "summary.json", "scenario.toml"};
-  if (!cli.no_plot) files.push_back("sweep.png");
   json params = json::array();
   for (const ParamRange& r : options.params)
     params.push_back({{"key", r.key},
                       {"lo", json_number(r.lo)},
                       {"hi", json_number(r.hi)},
                       {"count", monte_carlo ? json(nullptr) : json(r.count)}});
-  const json summary = {{"command", "sweep"},
-                        {"scenario", base.name},
-                        {"scenario_file", cli.input.file},
-                        {"overrides", cli.input.overrides},
-                        {"mode", monte_carlo ? "monte_carlo" : "grid"},
-                        {"params", params},
-                        {"samples", monte_carlo ? json(*options.samples) : json(nullptr)},
-                        {"seed", monte_carlo ? json(options.seed) : json(nullptr)},
-                        {"points", result.points.size()},
-                        {"columns", result.columns},
-                        {"counts", counts_json(result.counts)},
-                        {"timing", timing_json(result.run)},
-                        {"files", files}};
-
-  CommandOutputs outputs(out, "sweep");
-  outputs.write("sweep.csv", sweep_csv(result));
-  outputs.write("summary.json", summary.dump(2) + "\n");
-  outputs.write("scenario.toml", scenario_to_toml(base));
-  if (!cli.no_plot) outputs.plot(sweep_plot_script(), {"sweep.csv", "summary.json"}, "sweep.png");
-  outputs.commit();
-  remove_journal(options.run.journal_dir);
+  const json specific = {{"mode", monte_carlo ? "monte_carlo" : "grid"},
+                         {"params", params},
+                         {"samples", monte_carlo ? json(*options.samples) : json(nullptr)},
+                         {"seed", monte_carlo ? json(options.seed) : json(nullptr)}};
+  const std::string listing = write_point_study(
+      "sweep", out, cli.input, base,
+      {sweep_csv(result), result.points.size(), result.columns, result.counts, result.run},
+      specific, cli.no_plot ? std::string_view() : sweep_plot_script(), options.run);
 
   std::string shape;
   if (monte_carlo) {
@@ -110,39 +95,39 @@ int run(SweepCli& cli) {
             << "  equilibrium: " << count_of("eq_kind") << "\n"
             << "  stability:   " << count_of("stability") << "\n"
             << "  simulation:  " << count_of("sim_reason") << "\n"
-            << "  outputs:     " << outputs.listing() << std::endl;
+            << "  outputs:     " << listing << std::endl;
   return 0;
 }
 
-const CommandRegistration kSweep("sweep", [](CLI::App& app) {
-  auto cli = std::make_shared<SweepCli>();
-  CLI::App* sub = app.add_subcommand(
-      "sweep",
-      "Equilibrium, local stability and a simulation at every point of a grid (or Monte Carlo "
-      "sample) over numeric scenario keys; writes sweep.csv, summary.json, scenario.toml, "
-      "sweep.png");
-  add_scenario_input(*sub, cli->input);
-  sub->add_option("--param", cli->params,
-                  "Swept key and range: N values from LO to HI (grid; several --param make the "
-                  "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
-                  "KEY is any numeric scenario key, e.g. controller.gain, "
-                  "errors.sensor_rotation_deg[1]")
-      ->type_name("KEY=LO:HI:N")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cli->samples_option =
-      sub->add_option("--samples", cli->samples,
-                      "Monte Carlo: this many points drawn uniformly in the --param boxes (N is "
-                      "then ignored)")
-          ->type_name("N");
-  cli->seed_option = sub->add_option("--seed", cli->options.seed,
-                                     "Monte Carlo seed (default 0): point i depends only on "
-                                     "(seed, i)")
-                         ->type_name("S");
-  add_out_option(*sub, cli->out, "results/<scenario name>-sweep");
-  add_point_run_options(*sub, cli->options.run);
-  add_no_plot_flag(*sub, cli->no_plot, "sweep.png");
-  return RegisteredCommand{sub, [cli] { return run_reporting_on_root([&] { return run(*cli); }); }};
-});
+const Command<SweepCli> kSweep(
+    "sweep",
+    "Equilibrium, local stability and a simulation at every point of a grid (or Monte Carlo "
+    "sample) over numeric scenario keys; writes sweep.csv, summary.json, scenario.toml, "
+    "sweep.png",
+    [](CLI::App* sub, SweepCli* cli) {
+      add_scenario_input(*sub, cli->input);
+      sub->add_option("--param", cli->params,
+                      "Swept key and range: N values from LO to HI (grid; several --param make the "
+                      "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
+                      "KEY is any numeric scenario key, e.g. controller.gain, "
+                      "errors.sensor_rotation_deg[1]")
+          ->type_name("KEY=LO:HI:N")
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      cli->samples_option =
+          sub->add_option(
+                 "--samples", cli->samples,
+                 "Monte Carlo: this many points drawn uniformly in the --param boxes (N is "
+                 "then ignored)")
+              ->type_name("N");
+      cli->seed_option = sub->add_option("--seed", cli->options.seed,
+                                         "Monte Carlo seed (default 0): point i depends only on "
+                                         "(seed, i)")
+                             ->type_name("S");
+      add_out_option(*sub, cli->out, "results/<scenario name>-sweep");
+      add_point_run_options(*sub, cli->options.run);
+      add_no_plot_flag(*sub, cli->no_plot, "sweep.png");
+    },
+    [](SweepCli* cli) { return run_reporting_on_root([&] { return run(*cli); }); });
 
 }  // namespace
 }  // namespace slvs::cli

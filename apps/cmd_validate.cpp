@@ -297,23 +297,24 @@ int run_validate(const ValidateCliOptions& o) {
   return 0;
 }
 
-const CommandRegistration kValidate("validate", [](CLI::App& app) {
-  auto o = std::make_shared<ValidateCliOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "validate",
-      "Run the closed loop on rendered images beside the analytic discrete loop and compare them "
-      "(validate.csv, summary.json, plots, annotated frames)");
-  add_scenario_input(*sub, o->input);
-  add_out_option(*sub, o->out, "results/validate");
-  sub->add_option("--frames", o->frames, "Annotated frames to write (evenly spaced, and the last)")
-      ->capture_default_str();
-  add_image_options(*sub, o->loop.render, o->loop.detector);
-  sub->add_flag_callback(
-      "--no-tracking", [loop = &o->loop] { loop->tracking = false; },
-      "Detect every frame without tracking windows");
-  add_no_plot_flag(*sub, o->no_plot, "spot_error.png, trajectory_difference.png, error_norm.png");
-  return RegisteredCommand{sub, [o] { return run_validate(*o); }};
-});
+const Command<ValidateCliOptions> kValidate(
+    "validate",
+    "Run the closed loop on rendered images beside the analytic discrete loop and compare them "
+    "(validate.csv, summary.json, plots, annotated frames)",
+    [](CLI::App* sub, ValidateCliOptions* o) {
+      add_scenario_input(*sub, o->input);
+      add_out_option(*sub, o->out, "results/validate");
+      sub->add_option("--frames", o->frames,
+                      "Annotated frames to write (evenly spaced, and the last)")
+          ->capture_default_str();
+      add_image_options(*sub, o->loop.render, o->loop.detector);
+      sub->add_flag_callback(
+          "--no-tracking", [loop = &o->loop] { loop->tracking = false; },
+          "Detect every frame without tracking windows");
+      add_no_plot_flag(*sub, o->no_plot,
+                       "spot_error.png, trajectory_difference.png, error_norm.png");
+    },
+    [](ValidateCliOptions* o) { return run_validate(*o); });
 
 }  // namespace
 }  // namespace slvs::cli

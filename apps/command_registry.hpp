@@ -1,20 +1,13 @@
-// Subcommands defined in their own files register themselves here, so that adding a command
-// does not touch main.cpp:
-//
-//   static const slvs::cli::CommandRegistration kSweep("sweep", [](CLI::App& app) {
-//     auto options = std::make_shared<SweepCliOptions>();
-//     CLI::App* sub = app.add_subcommand("sweep", "...");
-//     sub->add_option(...);
-//     return slvs::cli::RegisteredCommand{sub, [options] { return run_sweep(*options); }};
-//   });
-//
-// The runner is called when its subcommand was parsed; it returns the exit code and throws on
-// errors, which main() reports as one line with exit code 2.
+// Subcommands defined in their own files register themselves here (Command<Cli> below), so that
+// adding a command does not touch main.cpp. The runner is called when its subcommand was parsed;
+// it returns the exit code and throws on errors, which main() reports as one line with exit
+// code 2.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,9 +30,23 @@ inline std::vector<CommandEntry>& command_entries() {
   return entries;
 }
 
-struct CommandRegistration {
-  CommandRegistration(std::string name, CommandSetup setup) {
-    command_entries().push_back({std::move(name), std::move(setup)});
+// The one way a command registers itself: its options live in a `Cli` struct (made once per
+// run of slvs), `declare` adds them to the subcommand, and `run` is called with them after
+// parsing:
+//   const Command<SweepCli> kSweep("sweep", "description",
+//                                  [](CLI::App* sub, SweepCli* cli) { sub->add_option(...); },
+//                                  [](SweepCli* cli) { return run(*cli); });
+template <class Cli>
+struct Command {
+  Command(std::string name, std::string description,
+          std::function<void(CLI::App* sub, Cli* cli)> declare, std::function<int(Cli* cli)> run) {
+    command_entries().push_back(
+        {name, [name, description, declare, run](CLI::App& app) {
+           auto cli = std::make_shared<Cli>();
+           CLI::App* sub = app.add_subcommand(name, description);
+           declare(sub, cli.get());
+           return RegisteredCommand{sub, [cli, run] { return run(cli.get()); }};
+         }});
   }
 };
 

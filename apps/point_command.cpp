@@ -1,6 +1,8 @@
 // The command-line pieces of slvs sweep and slvs basin (point_command.hpp).
 #include "point_command.hpp"
 
+#include <slvs/scenario/scenario_toml.hpp>
+
 #include "json_output.hpp"
 
 namespace slvs::cli {
@@ -53,6 +55,34 @@ json timing_json(const PointRunResult& run) {
           {"resumed", run.resumed},
           {"threads", run.threads},
           {"processes", run.processes}};
+}
+
+std::string write_point_study(const std::string& command, const std::string& dir,
+                              const ScenarioInput& input, const Scenario& base,
+                              const PointStudyTable& table, const json& specific,
+                              std::string_view plot_script, const PointRunOptions& run) {
+  const std::string csv = command + ".csv", png = command + ".png";
+  std::vector<std::string> files{csv, "summary.json", "scenario.toml"};
+  if (!plot_script.empty()) files.push_back(png);
+  json summary = {{"command", command},
+                  {"scenario", base.name},
+                  {"scenario_file", input.file},
+                  {"overrides", input.overrides}};
+  for (const auto& [key, value] : specific.items()) summary[key] = value;
+  summary["points"] = table.points;
+  summary["columns"] = table.columns;
+  summary["counts"] = counts_json(table.counts);
+  summary["timing"] = timing_json(table.run);
+  summary["files"] = files;
+
+  CommandOutputs outputs(dir, command);
+  outputs.write(csv, table.csv);
+  outputs.write("summary.json", summary.dump(2) + "\n");
+  outputs.write("scenario.toml", scenario_to_toml(base));
+  if (!plot_script.empty()) outputs.plot(plot_script, {csv, "summary.json"}, png);
+  outputs.commit();
+  remove_journal(run.journal_dir);
+  return outputs.listing();
 }
 
 }  // namespace slvs::cli

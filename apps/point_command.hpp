@@ -8,8 +8,13 @@
 
 #include <map>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <slvs/parallel/point_runner.hpp>
+#include <slvs/scenario/scenario.hpp>
+
+#include "command_options.hpp"
 
 namespace slvs::cli {
 
@@ -39,5 +44,25 @@ std::string counts_line(const std::map<std::string, std::map<std::string, std::s
 // summary.json's "timing": seconds, points per second, computed and resumed points, threads,
 // processes.
 nlohmann::ordered_json timing_json(const PointRunResult& run);
+
+using Counts = std::map<std::string, std::map<std::string, std::size_t>>;
+
+// What a point analysis writes (the result's table and the command's own summary keys).
+struct PointStudyTable {
+  std::string csv;  // <command>.csv
+  std::size_t points = 0;
+  std::vector<std::string> columns;
+  Counts counts;
+  PointRunResult run;
+};
+
+// Writes DIR/<command>.csv, summary.json, scenario.toml and, with a plot script,
+// <command>.png (the script run on the CSV and summary.json), all at once; then removes the
+// journal. summary.json holds command, scenario, scenario_file, overrides, the keys of
+// `specific` in order, points, columns, counts, timing and files. Returns the outputs listing.
+std::string write_point_study(const std::string& command, const std::string& dir,
+                              const ScenarioInput& input, const Scenario& base,
+                              const PointStudyTable& table, const nlohmann::ordered_json& specific,
+                              std::string_view plot_script, const PointRunOptions& run);
 
 }  // namespace slvs::cli

@@ -7,47 +7,25 @@ Embedded in the slvs binary; `slvs basin` runs it. One panel per depth (at most 
 first combination of the other parameters; cells coloured by class. Exit codes: 0 done, 2 bad input, 3 matplotlib cannot be imported.
 """
 import csv
-import json
 import math
 import sys
+
+from plot_common import (arguments, cell_edges, fail, import_pyplot, number, read_summary_and_csv,
+                         save_png)
 
 CLASSES = ["converged", "stalled", "time_limit", "spot_lost", "diverged", "invalid"]
 COLOURS = ["#2ca02c", "#ff7f0e", "#ffd92f", "#9e9e9e", "#d62728", "#000000"]
 MAX_PANELS = 12
 
 
-def fail(message, code=2):
-    print("basin_plot.py: " + message, file=sys.stderr)
-    sys.exit(code)
-
-
-def number(cell):
-    try:
-        return float(cell)
-    except ValueError:
-        return math.nan
-
-
 def main(argv):
-    if len(argv) != 4:
-        fail("usage: basin_plot.py BASIN_CSV SUMMARY_JSON OUTPUT_PNG")
-    csv_path, summary_path, png_path = argv[1], argv[2], argv[3]
-    try:
-        import matplotlib
+    csv_path, summary_path, png_path = arguments(
+        argv, "basin_plot.py BASIN_CSV SUMMARY_JSON OUTPUT_PNG")
+    plt = import_pyplot()
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from matplotlib.colors import ListedColormap
-        from matplotlib.patches import Patch
-    except Exception as e:  # ImportError, or a broken installation
-        fail("cannot import matplotlib (%s)" % e, code=3)
-    try:
-        with open(summary_path) as f:
-            summary = json.load(f)
-        with open(csv_path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except (OSError, ValueError) as e:
-        fail("cannot read the inputs: %s" % e)
+    summary, rows = read_summary_and_csv(summary_path, csv_path, csv.DictReader)
     if not rows:
         fail("%s has no points" % csv_path)
     params = summary.get("params", [])
@@ -67,12 +45,6 @@ def main(argv):
     ix = {v: i for i, v in enumerate(tx)}
     iy = {v: i for i, v in enumerate(ty)}
 
-    def edges(values):
-        if len(values) == 1:
-            return [values[0] - 0.5, values[0] + 0.5]
-        mids = [(a + b) / 2 for a, b in zip(values, values[1:])]
-        return [2 * values[0] - mids[0]] + mids + [2 * values[-1] - mids[-1]]
-
     for p, depth in enumerate(shown):
         ax = axes[p // cols][p % cols]
         grid = [[math.nan] * len(tx) for _ in ty]
@@ -82,7 +54,7 @@ def main(argv):
             c = r["class"]
             grid[iy[number(r["tilt_y_deg"])]][ix[number(r["tilt_x_deg"])]] = (
                 CLASSES.index(c) if c in CLASSES else CLASSES.index("invalid"))
-        ax.pcolormesh(edges(tx), edges(ty), grid, cmap=cmap, vmin=-0.5,
+        ax.pcolormesh(cell_edges(tx), cell_edges(ty), grid, cmap=cmap, vmin=-0.5,
                       vmax=len(CLASSES) - 0.5, shading="flat")
         ax.set_xlabel("tilt_x (deg, about camera x)")
         ax.set_ylabel("tilt_y (deg, about camera y)")
@@ -102,10 +74,7 @@ def main(argv):
         title += " (first %d of %d depths)" % (MAX_PANELS, len(depths))
     fig.suptitle(title)
     fig.tight_layout(rect=(0, 0.06, 1, 0.93 if params else 0.96))
-    try:
-        fig.savefig(png_path, format="png", dpi=100)
-    except OSError as e:
-        fail("cannot write %s: %s" % (png_path, e.strerror))
+    save_png(fig, png_path)
     return 0
 
 

@@ -3,27 +3,14 @@
 
 Usage: plot_trajectory.py TRAJECTORY_CSV OUTPUT_PNG [TITLE]
 
-Embedded in the slvs binary (apps/plot_script.cpp holds an identical copy); `slvs demo`,
+Embedded in the slvs binary (with apps/plot_common.py inlined); `slvs demo`,
 `slvs simulate --plot` and `slvs plot` run it. Exit codes: 0 done, 2 bad input, 3 matplotlib
 cannot be imported.
 """
 import csv
-import math
 import sys
 
-
-def fail(message, code=2):
-    print("plot_trajectory.py: " + message, file=sys.stderr)
-    sys.exit(code)
-
-
-def number(cell):
-    if cell == "":
-        return math.nan
-    try:
-        return float(cell)
-    except ValueError:
-        return math.nan
+from plot_common import arguments, fail, import_pyplot, number, save_png
 
 
 def read_columns(path):
@@ -43,17 +30,9 @@ def read_columns(path):
 
 
 def main(argv):
-    if len(argv) not in (3, 4):
-        fail("usage: plot_trajectory.py TRAJECTORY_CSV OUTPUT_PNG [TITLE]")
-    csv_path, png_path = argv[1], argv[2]
-    title = argv[3] if len(argv) == 4 else None
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except Exception as e:  # ImportError, or a broken installation
-        fail("cannot import matplotlib (%s)" % e, code=3)
+    csv_path, png_path, title = arguments(
+        argv, "plot_trajectory.py TRAJECTORY_CSV OUTPUT_PNG [TITLE]")
+    plt = import_pyplot()
 
     header, columns = read_columns(csv_path)
     if "t" not in columns:
@@ -105,10 +84,7 @@ def main(argv):
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    try:
-        fig.savefig(png_path, format="png", dpi=100)
-    except OSError as e:
-        fail("cannot write %s: %s" % (png_path, e.strerror))
+    save_png(fig, png_path)
     return 0
 
 

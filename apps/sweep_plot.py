@@ -11,25 +11,11 @@ the first, one per combination of the others (at most 12). Monte Carlo: scatter 
 the first parameter, or over the first two coloured by value). Exit codes: 0 done, 2 bad
 input, 3 matplotlib cannot be imported.
 """
-import csv
-import json
 import math
 import sys
 
-
-def fail(message, code=2):
-    print("sweep_plot.py: " + message, file=sys.stderr)
-    sys.exit(code)
-
-
-def number(cell):
-    if cell == "":
-        return math.nan
-    try:
-        return float(cell)
-    except ValueError:
-        return math.nan
-
+from plot_common import (arguments, cell_edges, fail, import_pyplot, number, read_summary_and_csv,
+                         save_png)
 
 PANELS = [
     ("Equilibrium tilt error (deg)", ["eq_tilt_error_deg", "sim_final_tilt_deg"],
@@ -42,24 +28,12 @@ PANELS = [
 
 
 def main(argv):
-    if len(argv) != 4:
-        fail("usage: sweep_plot.py SWEEP_CSV SUMMARY_JSON OUTPUT_PNG")
-    csv_path, summary_path, png_path = argv[1], argv[2], argv[3]
-    try:
-        import matplotlib
+    csv_path, summary_path, png_path = arguments(
+        argv, "sweep_plot.py SWEEP_CSV SUMMARY_JSON OUTPUT_PNG")
+    plt = import_pyplot()
+    import numpy  # a dependency of matplotlib
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        import numpy
-    except Exception as e:  # ImportError, or a broken installation
-        fail("cannot import matplotlib (%s)" % e, code=3)
-    try:
-        with open(summary_path) as f:
-            summary = json.load(f)
-        with open(csv_path, newline="") as f:
-            rows = list(csv.reader(f))
-    except (OSError, ValueError) as e:
-        fail("cannot read the inputs: %s" % e)
+    summary, rows = read_summary_and_csv(summary_path, csv_path)
     if not rows:
         fail("%s is empty" % csv_path)
     header, body = rows[0], rows[1:]
@@ -94,7 +68,7 @@ def main(argv):
             for a, b, v in zip(col[keys[0]], col[keys[1]], values):
                 if a in xi and b in yi and yi[b] < ny and xi[a] < nx:
                     grid[yi[b]][xi[a]] = v
-            im = ax.pcolormesh(edges(xs), edges(ys), numpy.ma.masked_invalid(grid),
+            im = ax.pcolormesh(cell_edges(xs), cell_edges(ys), numpy.ma.masked_invalid(grid),
                                cmap="viridis", shading="flat")
             fig.colorbar(im, ax=ax, label=labels[0])
             if name == "sim_t_final":
@@ -143,19 +117,8 @@ def main(argv):
     mode = "Monte Carlo" if monte_carlo else "grid"
     fig.suptitle("%s: sweep (%s, %d points)" % (summary.get("scenario", "?"), mode, len(body)))
     fig.tight_layout()
-    try:
-        fig.savefig(png_path, format="png", dpi=100)
-    except OSError as e:
-        fail("cannot write %s: %s" % (png_path, e.strerror))
+    save_png(fig, png_path)
     return 0
-
-
-def edges(values):
-    """Cell edges around sorted grid values (midpoints; unit cells for a single value)."""
-    if len(values) == 1:
-        return [values[0] - 0.5, values[0] + 0.5]
-    mids = [(a + b) / 2 for a, b in zip(values, values[1:])]
-    return [2 * values[0] - mids[0]] + mids + [2 * values[-1] - mids[-1]]
 
 
 def name_is_stability(title):

@@ -14,45 +14,26 @@ import math
 import os
 import sys
 
-
-def fail(message, code=2):
-    print("validate_plot.py: " + message, file=sys.stderr)
-    sys.exit(code)
-
-
-def number(cell):
-    if cell is None or cell == "":
-        return math.nan
-    try:
-        return float(cell)
-    except ValueError:
-        return math.nan
+from plot_common import arguments, fail, import_pyplot, number, save_png
 
 
 def main(argv):
-    if len(argv) != 3:
-        fail("usage: validate_plot.py VALIDATE_CSV OUTPUT_DIR")
+    csv_path, out = arguments(argv, "validate_plot.py VALIDATE_CSV OUTPUT_DIR")
+    plt = import_pyplot()
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except Exception as e:  # ImportError, or a broken backend
-        fail("cannot import matplotlib (%s)" % e, code=3)
-    try:
-        with open(argv[1], newline="") as f:
+        with open(csv_path, newline="") as f:
             rows = list(csv.DictReader(f))
     except OSError as e:
-        fail("cannot read %s (%s)" % (argv[1], e))
+        fail("cannot read %s (%s)" % (csv_path, e))
     if not rows:
-        fail("%s has no rows" % argv[1])
+        fail("%s has no rows" % csv_path)
     for column in ("t", "dpos_mm", "drot_deg", "e_norm", "ref_e_norm"):
         if column not in rows[0]:
-            fail("%s has no column %s" % (argv[1], column))
+            fail("%s has no column %s" % (csv_path, column))
     t = [number(r["t"]) for r in rows]
     spots = 0
     while ("status%d" % (spots + 1)) in rows[0]:
         spots += 1
-    out = argv[2]
 
     fig, ax = plt.subplots(figsize=(8, 3.6))
     for k in range(1, spots + 1):
@@ -65,7 +46,7 @@ def main(argv):
     if spots:
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "spot_error.png"), dpi=100)
+    save_png(fig, os.path.join(out, "spot_error.png"))
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
@@ -81,7 +62,7 @@ def main(argv):
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "trajectory_difference.png"), dpi=100)
+    save_png(fig, os.path.join(out, "trajectory_difference.png"))
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(8, 3.6))
@@ -94,7 +75,7 @@ def main(argv):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_norm.png"), dpi=100)
+    save_png(fig, os.path.join(out, "error_norm.png"))
     plt.close(fig)
     return 0
 

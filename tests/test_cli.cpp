@@ -387,12 +387,21 @@ TEST_F(CliTest, PlotCommandRewritesPlot) {
 }
 
 TEST_F(CliTest, EmbeddedPlotScriptMatchesSource) {
+  // The embedded script is apps/plot_trajectory.py with its line `from plot_common import ...`
+  // replaced by apps/plot_common.py (slvs_embed_text INLINE), byte for byte.
   const RunResult r = slvs("plot --print-script");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string source = read_text(fs::path(SLVS_SOURCE_DIR) / "apps" / "plot_trajectory.py");
-  ASSERT_FALSE(source.empty());
-  EXPECT_TRUE(r.out == source)
-      << "the embedded script (cmake/SlvsEmbedText.cmake) differs from apps/plot_trajectory.py";
+  const fs::path apps = fs::path(SLVS_SOURCE_DIR) / "apps";
+  std::string expected = read_text(apps / "plot_trajectory.py");
+  const std::string module = read_text(apps / "plot_common.py");
+  ASSERT_FALSE(module.empty());
+  const auto at = expected.find("\nfrom plot_common import ");
+  ASSERT_NE(at, std::string::npos) << "apps/plot_trajectory.py does not import plot_common";
+  const auto end = expected.find('\n', at + 1);
+  ASSERT_NE(end, std::string::npos);
+  expected.replace(at + 1, end - at, module);
+  EXPECT_TRUE(r.out == expected) << "the embedded script (cmake/SlvsEmbedText.cmake) differs from "
+                                    "apps/plot_trajectory.py with apps/plot_common.py inlined";
 }
 
 }  // namespace

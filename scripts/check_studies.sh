@@ -78,21 +78,13 @@ run curvature "$slvs" sweep --scenario scenarios/concave_cylinder.toml \
   --param 'task.desired_depth=0.2:0.9:15' --no-plot --out "$work/curvature-concave_cylinder"
 pairs+=("results/robustness/curvature-concave_cylinder $work/curvature-concave_cylinder")
 
-# layouts (results/layouts/run_study.sh: the same budgets and seeds)
-cheap=(--starts 2 --global-evals 1500 --local-evals 1000)
-medium=(--global crs --starts 3 --global-evals 1000 --local-evals 800)
-costly=(--starts 1 --global-evals 300 --local-evals 200)
+# layouts (results/layouts/run_study.sh: the same seeds, and its budgets from budgets.sh)
+source "$root/results/layouts/budgets.sh"  # cheap, medium, costly; layout_run_args
 objectives=(conditioning decoupling noise)
 ((quick)) || objectives+=(worst_tilt convergence mix)
 for n in 3 4 5 6; do
   for objective in "${objectives[@]}"; do
-    case $objective in
-      conditioning|decoupling|noise) budget=("${cheap[@]}"); terms=(--objective "$objective") ;;
-      worst_tilt) budget=("${medium[@]}"); terms=(--objective worst_tilt) ;;
-      convergence) budget=("${costly[@]}"); terms=(--objective convergence) ;;
-      mix) budget=("${medium[@]}")
-           terms=(--objective conditioning=1 --objective noise=0.05 --objective worst_tilt=0.05) ;;
-    esac
+    layout_run_args "$objective"
     run "layout N$n $objective" "$slvs" optimise --scenario "$scenario" --lasers "$n" \
       "${terms[@]}" "${budget[@]}" --seed 1 --quiet --no-plot --out "$work/N${n}_${objective}"
     pairs+=("results/layouts/N${n}_${objective} $work/N${n}_${objective}")

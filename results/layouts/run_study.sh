@@ -5,8 +5,9 @@
 #
 #   results/layouts/run_study.sh [SLVS_BINARY]      (default: build/slvs; run from the repository root)
 #
-# Budgets (per run; every general run also solves the symmetric problem first, with the same
-# budgets, and polishes its best layout and the regular N-gon):
+# Budgets (results/layouts/budgets.sh, shared with scripts/check_studies.sh; per run; every general
+# run also solves the symmetric problem first, with the same budgets, and polishes its best layout
+# and the regular N-gon):
 #   conditioning, decoupling, noise   GN_ISRES, --starts 2 --global-evals 1500 --local-evals 1000
 #                                     (the CLI defaults)
 #   worst_tilt, mix                   GN_CRS2_LM (penalised), --starts 3 --global-evals 1000
@@ -20,23 +21,14 @@ slvs=${1:-build/slvs}
 here=results/layouts
 scenario=scenarios/default.toml
 [[ -x "$slvs" ]] || { echo "run_study.sh: $slvs not found (build first, run from the repository root)" >&2; exit 1; }
-
-cheap=(--starts 2 --global-evals 1500 --local-evals 1000)
-medium=(--global crs --starts 3 --global-evals 1000 --local-evals 800)
-costly=(--starts 1 --global-evals 300 --local-evals 200)
+source "$here/budgets.sh"  # cheap, medium, costly; layout_run_args
 
 start=$(date +%s)
 for n in 3 4 5 6; do
   for objective in conditioning decoupling noise worst_tilt convergence mix; do
-    case $objective in
-      conditioning|decoupling|noise) budget=("${cheap[@]}"); objectives=(--objective "$objective") ;;
-      worst_tilt) budget=("${medium[@]}"); objectives=(--objective worst_tilt) ;;
-      convergence) budget=("${costly[@]}"); objectives=(--objective convergence) ;;
-      mix) budget=("${medium[@]}")
-           objectives=(--objective conditioning=1 --objective noise=0.05 --objective worst_tilt=0.05) ;;
-    esac
+    layout_run_args "$objective"
     echo "N=$n $objective ..." >&2
-    "$slvs" optimise --scenario "$scenario" --lasers "$n" "${objectives[@]}" "${budget[@]}" \
+    "$slvs" optimise --scenario "$scenario" --lasers "$n" "${terms[@]}" "${budget[@]}" \
       --seed 1 --quiet --out "$here/N${n}_${objective}" >/dev/null
   done
 done

@@ -57,21 +57,7 @@ Pose<double> basin_start_pose(const ServoSystem& sys, double tilt_x_deg, double 
 }
 
 const char* to_string(BasinClass c) {
-  switch (c) {
-    case BasinClass::kConverged:
-      return "converged";
-    case BasinClass::kSpotLost:
-      return "spot_lost";
-    case BasinClass::kDiverged:
-      return "diverged";
-    case BasinClass::kStalled:
-      return "stalled";
-    case BasinClass::kTimeLimit:
-      return "time_limit";
-    case BasinClass::kInvalid:
-      return "invalid";
-  }
-  return "";
+  return name_in(kBasinClassNames, c);
 }
 
 BasinClass basin_class(const ServoSystem& sys, const SimulationResult& sim,
@@ -240,8 +226,8 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
   p.index = c.index();
   for (double* v : {&p.tilt_x_deg, &p.tilt_y_deg, &p.depth}) *v = c.number();
   for (std::size_t k = 0; k < parameters; ++k) p.values.push_back(c.number());
-  p.cls = c.choice(kBasinClasses);
-  p.reason = c.choice(kStopReasons);
+  p.cls = c.choice(kBasinClassNames);
+  p.reason = c.choice(kStopReasonNames);
   p.detail = c.text();
   if (p.cls == BasinClass::kInvalid) {
     c.skip(kSimulationCells);

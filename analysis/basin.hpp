@@ -49,6 +49,8 @@
 //   final_tilt_deg, final_depth, steps.
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,9 +75,10 @@ struct BasinOptions {
 // The class of a start (the header comment); names as in basin.csv.
 enum class BasinClass { kConverged, kSpotLost, kDiverged, kStalled, kTimeLimit, kInvalid };
 const char* to_string(BasinClass c);
-inline constexpr BasinClass kBasinClasses[] = {BasinClass::kConverged, BasinClass::kSpotLost,
-                                               BasinClass::kDiverged,  BasinClass::kStalled,
-                                               BasinClass::kTimeLimit, BasinClass::kInvalid};
+inline constexpr EnumName<BasinClass> kBasinClassNames[] = {
+    {BasinClass::kConverged, "converged"},  {BasinClass::kSpotLost, "spot_lost"},
+    {BasinClass::kDiverged, "diverged"},    {BasinClass::kStalled, "stalled"},
+    {BasinClass::kTimeLimit, "time_limit"}, {BasinClass::kInvalid, "invalid"}};
 
 struct BasinPoint {
   std::size_t index = 0;

@@ -215,15 +215,7 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSumma
 }
 
 const char* to_string(EquilibriumKind kind) {
-  switch (kind) {
-    case EquilibriumKind::kConverged:
-      return "converged";
-    case EquilibriumKind::kStalled:
-      return "stalled";
-    case EquilibriumKind::kNotFound:
-      return "not_found";
-  }
-  return "";
+  return name_in(kEquilibriumKindNames, kind);
 }
 
 }  // namespace slvs::inline analysis

@@ -18,6 +18,8 @@
 // that, from the desired pose.
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <string>
 
 #include <slvs/servo/servo_system.hpp>
@@ -36,8 +38,10 @@ struct EquilibriumOptions {
 // |e| < cancel_tolerance), stalled (the screw vanishes with |e| > 0), not_found.
 enum class EquilibriumKind { kConverged, kStalled, kNotFound };
 const char* to_string(EquilibriumKind kind);
-inline constexpr EquilibriumKind kEquilibriumKinds[] = {
-    EquilibriumKind::kConverged, EquilibriumKind::kStalled, EquilibriumKind::kNotFound};
+inline constexpr EnumName<EquilibriumKind> kEquilibriumKindNames[] = {
+    {EquilibriumKind::kConverged, "converged"},
+    {EquilibriumKind::kStalled, "stalled"},
+    {EquilibriumKind::kNotFound, "not_found"}};
 
 struct EquilibriumResult {
   bool found = false;

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slvs/model/enum_names.hpp>
 #include <slvs/parallel/analysis_error.hpp>
 #include <slvs/parallel/point_runner.hpp>
 
@@ -45,12 +46,11 @@ class CellReader {
   bool flag();
   long integer();
   std::size_t index();
-  // The value whose to_string is the cell, among `values`.
+  // The value named by the cell in `names` (an enum's name table, model/enum_names.hpp).
   template <class Enum, std::size_t N>
-  Enum choice(const Enum (&values)[N]) {
+  Enum choice(const EnumName<Enum> (&names)[N]) {
     const std::string cell = text();
-    for (const Enum v : values)
-      if (cell == to_string(v)) return v;
+    if (const std::optional<Enum> v = value_named(names, cell)) return *v;
     fail("unknown value '" + cell + "'");
   }
   void skip(int n = 1);

@@ -103,17 +103,7 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
 }
 
 const char* to_string(StabilityVerdict verdict) {
-  switch (verdict) {
-    case StabilityVerdict::kStable:
-      return "stable";
-    case StabilityVerdict::kUnstable:
-      return "unstable";
-    case StabilityVerdict::kMarginal:
-      return "marginal";
-    case StabilityVerdict::kNoEquilibrium:
-      return "no_equilibrium";
-  }
-  return "";
+  return name_in(kStabilityVerdictNames, verdict);
 }
 
 }  // namespace slvs::inline analysis

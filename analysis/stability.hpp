@@ -15,6 +15,8 @@
 // linearisation is exactly -lambda L_hat^+ L_cmd, so its smallest real part must be > 0.
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <complex>
 #include <string>
 #include <vector>
@@ -32,9 +34,11 @@ struct StabilityOptions {
 // real part within the margin of 0), no_equilibrium.
 enum class StabilityVerdict { kStable, kUnstable, kMarginal, kNoEquilibrium };
 const char* to_string(StabilityVerdict verdict);
-inline constexpr StabilityVerdict kStabilityVerdicts[] = {
-    StabilityVerdict::kStable, StabilityVerdict::kUnstable, StabilityVerdict::kMarginal,
-    StabilityVerdict::kNoEquilibrium};
+inline constexpr EnumName<StabilityVerdict> kStabilityVerdictNames[] = {
+    {StabilityVerdict::kStable, "stable"},
+    {StabilityVerdict::kUnstable, "unstable"},
+    {StabilityVerdict::kMarginal, "marginal"},
+    {StabilityVerdict::kNoEquilibrium, "no_equilibrium"}};
 
 struct StabilityResult {
   StabilityVerdict verdict = StabilityVerdict::kNoEquilibrium;

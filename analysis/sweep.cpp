@@ -64,15 +64,7 @@ std::vector<double> sweep_values(const SweepOptions& o, std::size_t index) {
 }
 
 const char* to_string(SweepOutcome outcome) {
-  switch (outcome) {
-    case SweepOutcome::kOk:
-      return "ok";
-    case SweepOutcome::kInvalid:
-      return "invalid";
-    case SweepOutcome::kError:
-      return "error";
-  }
-  return "";
+  return name_in(kSweepOutcomeNames, outcome);
 }
 
 std::vector<ScenarioKey> sweep_keys(const SweepOptions& o) {
@@ -197,20 +189,20 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) 
   SweepRecord r;
   r.index = c.index();
   for (std::size_t k = 0; k < parameters; ++k) r.values.push_back(c.number());
-  r.outcome = c.choice(kSweepOutcomes);
+  r.outcome = c.choice(kSweepOutcomeNames);
   r.message = c.text();
   if (r.outcome != SweepOutcome::kOk) {
     c.skip(kAnalysisCells);
   } else {
-    r.eq_kind = c.choice(kEquilibriumKinds);
+    r.eq_kind = c.choice(kEquilibriumKindNames);
     for (auto* v :
          {&r.eq_tilt_deg, &r.eq_depth, &r.eq_tilt_error_deg, &r.eq_depth_error, &r.eq_error_norm})
       *v = c.optional_number();
-    r.stability = c.choice(kStabilityVerdicts);
+    r.stability = c.choice(kStabilityVerdictNames);
     r.stability_max_real = c.optional_number();
     r.lhat_l_min_real = c.optional_number();
     SimulationSummary& sim = r.simulation;
-    sim.reason = c.choice(kStopReasons);
+    sim.reason = c.choice(kStopReasonNames);
     sim.detail = c.text();
     sim.converged = c.flag();
     for (double* v : {&sim.t_final, &sim.final_tilt_deg, &sim.final_depth, &sim.final_error_norm})

@@ -38,6 +38,8 @@
 // A cell is empty when the value does not exist (no equilibrium, invalid point).
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -65,8 +67,9 @@ struct SweepOptions {
 // error (anything else thrown).
 enum class SweepOutcome { kOk, kInvalid, kError };
 const char* to_string(SweepOutcome outcome);
-inline constexpr SweepOutcome kSweepOutcomes[] = {SweepOutcome::kOk, SweepOutcome::kInvalid,
-                                                  SweepOutcome::kError};
+inline constexpr EnumName<SweepOutcome> kSweepOutcomeNames[] = {{SweepOutcome::kOk, "ok"},
+                                                                {SweepOutcome::kInvalid, "invalid"},
+                                                                {SweepOutcome::kError, "error"}};
 
 struct SweepPoint {
   std::size_t index = 0;

@@ -1,152 +1,110 @@
-// Names of the scenario enums, as written in scenario files and outputs, and their reverse.
+// Names of the scenario enums, as written in scenario files and outputs, and their reverse
+// (model/enum_names.hpp).
+#include <slvs/model/enum_names.hpp>
 #include <slvs/scenario/scenario.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
-
-#include <array>
-#include <utility>
 
 namespace slvs::inline scenario {
 namespace {
 
-template <class Enum>
-struct EnumNames;  // static constexpr std::array<std::pair<Enum, const char*>, N> kNames
-
-template <>
-struct EnumNames<FeatureSetKind> {
-  static constexpr std::array<std::pair<FeatureSetKind, const char*>, 7> kNames{{
-      {FeatureSetKind::kPlane3d, "plane3d"},
-      {FeatureSetKind::kPoints, "points"},
-      {FeatureSetKind::kPointsCombination, "points_combination"},
-      {FeatureSetKind::kAreaAngles, "area_angles"},
-      {FeatureSetKind::kDecoupled, "decoupled"},
-      {FeatureSetKind::kRobust, "robust"},
-      {FeatureSetKind::kObjectPoints, "object_points"},
-  }};
-};
-
-template <>
-struct EnumNames<SurfaceType> {
-  static constexpr std::array<std::pair<SurfaceType, const char*>, 5> kNames{{
-      {SurfaceType::kPlane, "plane"},
-      {SurfaceType::kSphere, "sphere"},
-      {SurfaceType::kEllipticCylinder, "elliptic_cylinder"},
-      {SurfaceType::kHyperbolicCylinder, "hyperbolic_cylinder"},
-      {SurfaceType::kQuadric, "quadric"},
-  }};
-};
-
-template <>
-struct EnumNames<SensorLayout> {
-  static constexpr std::array<std::pair<SensorLayout, const char*>, 2> kNames{{
-      {SensorLayout::kCross, "cross"},
-      {SensorLayout::kExplicit, "explicit"},
-  }};
-};
-
-template <>
-struct EnumNames<DesiredSource> {
-  static constexpr std::array<std::pair<DesiredSource, const char*>, 2> kNames{{
-      {DesiredSource::kTaught, "taught"},
-      {DesiredSource::kModel, "model"},
-  }};
-};
-
-template <>
-struct EnumNames<PointCoordinates> {
-  static constexpr std::array<std::pair<PointCoordinates, const char*>, 2> kNames{{
-      {PointCoordinates::kXY, "xy"},
-      {PointCoordinates::kEpipolar, "epipolar"},
-  }};
-};
-
-template <>
-struct EnumNames<DepthChoice> {
-  static constexpr std::array<std::pair<DepthChoice, const char*>, 3> kNames{{
-      {DepthChoice::kTrue, "true"},
-      {DepthChoice::kDesired, "desired"},
-      {DepthChoice::kConstant, "constant"},
-  }};
-};
-
-template <>
-struct EnumNames<InteractionChoice> {
-  static constexpr std::array<std::pair<InteractionChoice, const char*>, 3> kNames{{
-      {InteractionChoice::kCurrent, "current"},
-      {InteractionChoice::kDesired, "desired"},
-      {InteractionChoice::kMean, "mean"},
-  }};
-};
-
-template <>
-struct EnumNames<ControlledDof> {
-  static constexpr std::array<std::pair<ControlledDof, const char*>, 2> kNames{{
-      {ControlledDof::kPlane, "plane"},
-      {ControlledDof::kAll, "all"},
-  }};
-};
-
-template <>
-struct EnumNames<SimulationMode> {
-  static constexpr std::array<std::pair<SimulationMode, const char*>, 2> kNames{{
-      {SimulationMode::kContinuous, "continuous"},
-      {SimulationMode::kDiscrete, "discrete"},
-  }};
-};
-
-template <class Enum>
-const char* name_of(Enum value) {
-  for (const auto& [e, name] : EnumNames<Enum>::kNames) {
-    if (e == value) return name;
-  }
-  return "unknown";
+// The name table of each enum, found by its type: names_of(Enum{}).
+constexpr EnumName<FeatureSetKind> kFeatureSetKindNames[] = {
+    {FeatureSetKind::kPlane3d, "plane3d"},
+    {FeatureSetKind::kPoints, "points"},
+    {FeatureSetKind::kPointsCombination, "points_combination"},
+    {FeatureSetKind::kAreaAngles, "area_angles"},
+    {FeatureSetKind::kDecoupled, "decoupled"},
+    {FeatureSetKind::kRobust, "robust"},
+    {FeatureSetKind::kObjectPoints, "object_points"}};
+constexpr const auto& names_of(FeatureSetKind) {
+  return kFeatureSetKindNames;
+}
+constexpr EnumName<SurfaceType> kSurfaceTypeNames[] = {
+    {SurfaceType::kPlane, "plane"},
+    {SurfaceType::kSphere, "sphere"},
+    {SurfaceType::kEllipticCylinder, "elliptic_cylinder"},
+    {SurfaceType::kHyperbolicCylinder, "hyperbolic_cylinder"},
+    {SurfaceType::kQuadric, "quadric"}};
+constexpr const auto& names_of(SurfaceType) {
+  return kSurfaceTypeNames;
+}
+constexpr EnumName<SensorLayout> kSensorLayoutNames[] = {{SensorLayout::kCross, "cross"},
+                                                         {SensorLayout::kExplicit, "explicit"}};
+constexpr const auto& names_of(SensorLayout) {
+  return kSensorLayoutNames;
+}
+constexpr EnumName<DesiredSource> kDesiredSourceNames[] = {{DesiredSource::kTaught, "taught"},
+                                                           {DesiredSource::kModel, "model"}};
+constexpr const auto& names_of(DesiredSource) {
+  return kDesiredSourceNames;
+}
+constexpr EnumName<PointCoordinates> kPointCoordinatesNames[] = {
+    {PointCoordinates::kXY, "xy"}, {PointCoordinates::kEpipolar, "epipolar"}};
+constexpr const auto& names_of(PointCoordinates) {
+  return kPointCoordinatesNames;
+}
+constexpr EnumName<DepthChoice> kDepthChoiceNames[] = {{DepthChoice::kTrue, "true"},
+                                                       {DepthChoice::kDesired, "desired"},
+                                                       {DepthChoice::kConstant, "constant"}};
+constexpr const auto& names_of(DepthChoice) {
+  return kDepthChoiceNames;
+}
+constexpr EnumName<InteractionChoice> kInteractionChoiceNames[] = {
+    {InteractionChoice::kCurrent, "current"},
+    {InteractionChoice::kDesired, "desired"},
+    {InteractionChoice::kMean, "mean"}};
+constexpr const auto& names_of(InteractionChoice) {
+  return kInteractionChoiceNames;
+}
+constexpr EnumName<ControlledDof> kControlledDofNames[] = {{ControlledDof::kPlane, "plane"},
+                                                           {ControlledDof::kAll, "all"}};
+constexpr const auto& names_of(ControlledDof) {
+  return kControlledDofNames;
+}
+constexpr EnumName<SimulationMode> kSimulationModeNames[] = {
+    {SimulationMode::kContinuous, "continuous"}, {SimulationMode::kDiscrete, "discrete"}};
+constexpr const auto& names_of(SimulationMode) {
+  return kSimulationModeNames;
 }
 
 }  // namespace
 
-const char* to_string(FeatureSetKind kind) {
-  return name_of(kind);
+const char* to_string(FeatureSetKind value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(SurfaceType type) {
-  return name_of(type);
+const char* to_string(SurfaceType value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(SensorLayout layout) {
-  return name_of(layout);
+const char* to_string(SensorLayout value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(DesiredSource source) {
-  return name_of(source);
+const char* to_string(DesiredSource value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(PointCoordinates coordinates) {
-  return name_of(coordinates);
+const char* to_string(PointCoordinates value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(DepthChoice depth) {
-  return name_of(depth);
+const char* to_string(DepthChoice value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(InteractionChoice interaction) {
-  return name_of(interaction);
+const char* to_string(InteractionChoice value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(ControlledDof dof) {
-  return name_of(dof);
+const char* to_string(ControlledDof value) {
+  return name_in(names_of(value), value);
 }
-const char* to_string(SimulationMode mode) {
-  return name_of(mode);
+const char* to_string(SimulationMode value) {
+  return name_in(names_of(value), value);
 }
 
 template <class Enum>
 std::optional<Enum> enum_from_string(std::string_view name) {
-  for (const auto& [e, n] : EnumNames<Enum>::kNames) {
-    if (name == n) return e;
-  }
-  return std::nullopt;
+  return value_named(names_of(Enum{}), name);
 }
 
 template <class Enum>
 std::string enum_names() {
-  std::string out;
-  for (const auto& [e, n] : EnumNames<Enum>::kNames) {
-    if (!out.empty()) out += ", ";
-    out += n;
-  }
-  return out;
+  return names_in(names_of(Enum{}));
 }
 
 #define SLVS_INSTANTIATE_ENUM_NAMES(Enum)                                \

@@ -283,25 +283,7 @@ SimulationResult simulate(const ServoSystem& sys, const SimulationOptions& optio
 }
 
 const char* to_string(StopReason reason) {
-  switch (reason) {
-    case StopReason::kNone:
-      return "";
-    case StopReason::kConverged:
-      return "converged";
-    case StopReason::kSpotLost:
-      return "spot_lost";
-    case StopReason::kLhatSingular:
-      return "lhat_singular";
-    case StopReason::kTimeLimit:
-      return "time_limit";
-    case StopReason::kIntegrationFailure:
-      return "integration_failure";
-    case StopReason::kDiverged:
-      return "diverged";
-    case StopReason::kDetectionFailed:
-      return "detection_failed";
-  }
-  return "";
+  return name_in(kStopReasonNames, reason);
 }
 
 }  // namespace slvs::inline servo

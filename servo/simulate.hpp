@@ -19,6 +19,8 @@
 // detection_failed.
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <functional>
 #include <optional>
 
@@ -40,11 +42,15 @@ enum class StopReason {
 
 // "converged", "spot_lost", ... ("" for kNone), as in summary.json and the CSV outputs.
 const char* to_string(StopReason reason);
-// Every value, in declaration order (for reading the names back).
-inline constexpr StopReason kStopReasons[] = {
-    StopReason::kNone,         StopReason::kConverged,      StopReason::kSpotLost,
-    StopReason::kLhatSingular, StopReason::kTimeLimit,      StopReason::kIntegrationFailure,
-    StopReason::kDiverged,     StopReason::kDetectionFailed};
+inline constexpr EnumName<StopReason> kStopReasonNames[] = {
+    {StopReason::kNone, ""},
+    {StopReason::kConverged, "converged"},
+    {StopReason::kSpotLost, "spot_lost"},
+    {StopReason::kLhatSingular, "lhat_singular"},
+    {StopReason::kTimeLimit, "time_limit"},
+    {StopReason::kIntegrationFailure, "integration_failure"},
+    {StopReason::kDiverged, "diverged"},
+    {StopReason::kDetectionFailed, "detection_failed"}};
 
 struct SimulationSample {
   double t = 0.0;

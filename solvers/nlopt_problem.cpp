@@ -215,18 +215,9 @@ void check(nlopt_result r, nlopt_opt o, const std::string& what) {
   }
 }
 
-}  // namespace
-
-bool supports_inequality_constraints(nlopt::algorithm a) {
+// The augmented Lagrangian wrappers: they take constraints and need a subsidiary optimiser.
+bool is_augmented_lagrangian(nlopt::algorithm a) {
   switch (a) {
-    case nlopt::LN_COBYLA:
-    case nlopt::LD_MMA:
-    case nlopt::LD_CCSAQ:
-    case nlopt::LD_SLSQP:
-    case nlopt::GN_ISRES:
-    case nlopt::GN_AGS:
-    case nlopt::GN_ORIG_DIRECT:
-    case nlopt::GN_ORIG_DIRECT_L:
     case nlopt::AUGLAG:
     case nlopt::AUGLAG_EQ:
     case nlopt::LN_AUGLAG:
@@ -239,6 +230,24 @@ bool supports_inequality_constraints(nlopt::algorithm a) {
   }
 }
 
+}  // namespace
+
+bool supports_inequality_constraints(nlopt::algorithm a) {
+  switch (a) {
+    case nlopt::LN_COBYLA:
+    case nlopt::LD_MMA:
+    case nlopt::LD_CCSAQ:
+    case nlopt::LD_SLSQP:
+    case nlopt::GN_ISRES:
+    case nlopt::GN_AGS:
+    case nlopt::GN_ORIG_DIRECT:
+    case nlopt::GN_ORIG_DIRECT_L:
+      return true;
+    default:
+      return is_augmented_lagrangian(a);
+  }
+}
+
 bool needs_local_optimizer(nlopt::algorithm a) {
   switch (a) {
     case nlopt::G_MLSL:
@@ -247,15 +256,9 @@ bool needs_local_optimizer(nlopt::algorithm a) {
     case nlopt::GD_MLSL:
     case nlopt::GN_MLSL_LDS:
     case nlopt::GD_MLSL_LDS:
-    case nlopt::AUGLAG:
-    case nlopt::AUGLAG_EQ:
-    case nlopt::LN_AUGLAG:
-    case nlopt::LD_AUGLAG:
-    case nlopt::LN_AUGLAG_EQ:
-    case nlopt::LD_AUGLAG_EQ:
       return true;
     default:
-      return false;
+      return is_augmented_lagrangian(a);
   }
 }
 

@@ -1,7 +1,8 @@
 // Shared helpers of the tests that run the `slvs` executable (SLVS_EXECUTABLE) as a user would:
 // a private working directory per test, shell quoting, running a command line with its exit code
 // and captured stdout/stderr, starting one without a shell (to see the signal that ended it),
-// and small text utilities.
+// small text utilities, and the checks the command tests share (a PNG file, a one-line error,
+// the entries and staging leftovers of the working directory).
 #pragma once
 
 #include <fcntl.h>
@@ -9,12 +10,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -116,6 +120,27 @@ struct RunResult {
   std::string out, err;
 };
 
+// The file starts with the PNG signature.
+inline void expect_png(const fs::path& p) {
+  const std::string png = read_text(p);
+  ASSERT_GE(png.size(), 8u) << p;
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
+}
+
+// Exit 2 and one stderr line "slvs: error: ..." containing every string of `what`.
+inline void expect_error_line(const RunResult& r, const std::vector<std::string>& what) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const auto err = lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
+  for (const std::string& w : what)
+    EXPECT_NE(err[0].find(w), std::string::npos) << "expected '" << w << "' in: " << err[0];
+}
+
+inline void expect_error_line(const RunResult& r, const std::string& what) {
+  expect_error_line(r, std::vector<std::string>{what});
+}
+
 // A test with its own empty directory dir_ (kept when the test fails, for inspection), in which
 // command lines run.
 class CliFixture : public ::testing::Test {
@@ -154,6 +179,50 @@ class CliFixture : public ::testing::Test {
   // Runs `slvs <args>`.
   RunResult slvs(const std::string& args, const std::string& prefix = "") const {
     return run(sh_quote(SLVS_EXECUTABLE) + " " + args, prefix);
+  }
+
+  // Each of `names` is a regular file in dir_ / sub.
+  void expect_files(const fs::path& sub, const std::vector<std::string>& names) const {
+    for (const std::string& name : names)
+      EXPECT_TRUE(fs::is_regular_file(dir_ / sub / name)) << sub / name;
+  }
+
+  // The names in dir_ (not below it), except those in `keep`.
+  std::vector<std::string> entries(const std::set<std::string>& keep = {}) const {
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(dir_))
+      if (!keep.count(e.path().filename().string())) found.push_back(e.path().filename().string());
+    return found;
+  }
+
+  // The paths below dir_ whose names mark staging leftovers (".tmp-", ".old-").
+  std::vector<std::string> leftovers() const {
+    std::vector<std::string> found;
+    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+      const std::string name = e.path().filename().string();
+      if (name.find(".tmp-") != std::string::npos || name.find(".old-") != std::string::npos)
+        found.push_back(e.path().string());
+    }
+    return found;
+  }
+
+  // For each (args, what) of `cases`, `slvs <command> <args> --out X` fails cleanly: one error
+  // line containing `what` (expect_error_line), nothing on stdout, nothing left in dir_.
+  void expect_each_fails_cleanly(
+      const std::string& command,
+      const std::vector<std::pair<std::string, std::string>>& cases) const {
+    for (const auto& [args, what] : cases) {
+      SCOPED_TRACE(args);
+      const RunResult r = slvs(command + " " + args + " --out X");
+      expect_error_line(r, what);
+      EXPECT_TRUE(r.out.empty()) << r.out;
+      EXPECT_EQ(entries(), std::vector<std::string>{});  // no X, no X.partial
+    }
+  }
+
+  // The JSON file dir_ / p.
+  nlohmann::json read_json(const fs::path& p) const {
+    return nlohmann::json::parse(read_text(dir_ / p));
   }
 
   fs::path dir_;

@@ -276,15 +276,7 @@ TEST(BasinPlant, PlanarAgreesWithFullPose) {
 using namespace slvs::testing;
 const std::string& kDefaultScenario = default_scenario_path();
 
-class BasinCli : public CliFixture {
- protected:
-  std::vector<std::string> entries() const {
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(dir_))
-      found.push_back(e.path().filename().string());
-    return found;
-  }
-};
+class BasinCli : public CliFixture {};
 
 const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
 
@@ -293,10 +285,8 @@ TEST_F(BasinCli, OutputsWithADepthAxis) {
                            " --grid tilt_x=-60:60:5 --grid tilt_y=-60:60:5 --grid depth=0.8:1.2:2"
                            " --threads 2 --out B");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"basin.csv", "summary.json", "scenario.toml", "basin.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "B" / file)) << file;
-  const std::string png = read_text(dir_ / "B" / "basin.png");
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  expect_files("B", {"basin.csv", "summary.json", "scenario.toml", "basin.png"});
+  expect_png(dir_ / "B" / "basin.png");
   const auto rows = lines(read_text(dir_ / "B" / "basin.csv"));
   ASSERT_EQ(rows.size(), 51u);
   EXPECT_EQ(rows[0],
@@ -323,7 +313,7 @@ TEST_F(BasinCli, OutputsWithADepthAxis) {
   // The centre start converges at both depths.
   EXPECT_EQ(slvs::csv_split(rows[1 + 12])[4], "converged");
   EXPECT_EQ(slvs::csv_split(rows[1 + 37])[4], "converged");
-  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "B" / "summary.json"));
+  const nlohmann::json summary = read_json("B/summary.json");
   EXPECT_EQ(summary["plant"], "planar");
   EXPECT_EQ(summary["points"], 50);
   int total = 0;
@@ -359,7 +349,7 @@ TEST_F(BasinCli, FullPoseFlag) {
            " --grid tilt_x=0:30:2 --grid tilt_y=0:0:1 --full-pose --no-plot --out F");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("full_pose plant"), std::string::npos) << r.out;
-  const nlohmann::json summary = nlohmann::json::parse(read_text(dir_ / "F" / "summary.json"));
+  const nlohmann::json summary = read_json("F/summary.json");
   EXPECT_EQ(summary["plant"], "full_pose");
   EXPECT_EQ(summary["counts"]["class"]["converged"], 2);
 }
@@ -375,15 +365,7 @@ TEST_F(BasinCli, BadInputFailsCleanly) {
       {"--param controller.gian=0:1:2", "not a numeric scenario key"},
       {"--set task.desired_depth=0.05", "desired pose: spot 1 outside_image"},
   };
-  for (const auto& [args, what] : cases) {
-    const RunResult r = slvs("basin " + kScenarioArg + " " + args + " --out X");
-    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
-    const auto err = lines(r.err);
-    ASSERT_EQ(err.size(), 1u) << args << ": " << r.err;
-    EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-    EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
-    EXPECT_EQ(entries(), std::vector<std::string>{}) << args;
-  }
+  expect_each_fails_cleanly("basin " + kScenarioArg, cases);
 }
 
 }  // namespace

@@ -68,8 +68,7 @@ TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   EXPECT_EQ(cert["stats"]["work_budget"].get<long>(), 200000);
   // The run's seconds and threads are in run.json, not in the certificate.
   EXPECT_FALSE(cert["stats"].contains("seconds_total"));
-  EXPECT_TRUE(
-      nlohmann::json::parse(read_text(dir_ / "cert" / "run.json"))["seconds_total"].is_number());
+  EXPECT_TRUE(read_json("cert/run.json")["seconds_total"].is_number());
 
   const RunResult ok = slvs("check-certificate cert/certificate.json --quiet");
   EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
@@ -128,8 +127,7 @@ TEST_F(CertifyCli, WideParameterBoxCertificatesPassTheChecker) {
              ":" + px + " --param errors.v0_offset=-" + px + ":" + px +
              " --level 0.001 --max-boxes 5000000 --out cert" + s + " --no-plot --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-    const nlohmann::json cert =
-        nlohmann::json::parse(read_text(dir_ / ("cert" + s) / "certificate.json"));
+    const nlohmann::json cert = read_json(fs::path("cert" + s) / "certificate.json");
     ASSERT_EQ(cert["verdict"], "certified") << s;
     if (s == "0.025") {
       EXPECT_GT(cert["shell"]["boxes"].size(), 1000u);  // proved by the shell
@@ -155,7 +153,7 @@ TEST_F(CertifyCli, WorkBudgetCertificatesAreTheSameAtAnyThreadCount) {
              std::to_string(t) + " --out " + out + " --no-plot --quiet");
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     texts[t - 1] = read_text(dir_ / out / "certificate.json");
-    EXPECT_EQ(nlohmann::json::parse(read_text(dir_ / out / "run.json"))["threads"].get<int>(), t);
+    EXPECT_EQ(read_json(fs::path(out) / "run.json")["threads"].get<int>(), t);
   }
   EXPECT_EQ(texts[0], texts[1]);
   EXPECT_NE(texts[0].find("\"work_budget\": 30000"), std::string::npos);
@@ -177,8 +175,7 @@ TEST_F(CertifyCli, KnownAnswersThroughTheChecker) {
   r = slvs("certify-field --field " + sh_quote((fields / "parrilo.json").string()) +
            " --max-boxes 400000 --out parrilo --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const nlohmann::json cert =
-      nlohmann::json::parse(read_text(dir_ / "parrilo" / "certificate.json"));
+  const nlohmann::json cert = read_json("parrilo/certificate.json");
   EXPECT_GE(cert["level"].get<double>(), 0.98 * 2.66673 * 2.66673);
   r = slvs("check-certificate parrilo/certificate.json --quiet");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;

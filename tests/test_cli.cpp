@@ -24,36 +24,7 @@ using nlohmann::json;
 using namespace slvs::testing;
 const std::string& kDefaultScenario = default_scenario_path();
 
-class CliTest : public CliFixture {
- protected:
-  // Entries of dir_ whose names mark staging leftovers.
-  std::vector<std::string> leftovers() const {
-    std::vector<std::string> found;
-    for (const auto& entry : fs::recursive_directory_iterator(dir_)) {
-      const std::string name = entry.path().filename().string();
-      if (name.find(".tmp-") != std::string::npos || name.find(".old-") != std::string::npos)
-        found.push_back(entry.path().string());
-    }
-    return found;
-  }
-
-  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
-};
-
-void expect_png(const fs::path& p) {
-  const std::string png = read_text(p);
-  ASSERT_GE(png.size(), 8u) << p;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
-}
-
-// One line "slvs: error: ..." containing `what`.
-void expect_error_line(const RunResult& r, const std::string& what) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  const auto err = lines(r.err);
-  ASSERT_EQ(err.size(), 1u) << r.err;
-  EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-  EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
-}
+class CliTest : public CliFixture {};
 
 // ---------------------------------------------------------------------------------------------
 
@@ -77,8 +48,7 @@ TEST_F(CliTest, DemoWritesAllOutputs) {
   const RunResult r = slvs("demo --out D");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
-  for (const char* file : {"trajectory.csv", "summary.json", "plot.png", "scenario.toml"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "D" / file)) << file;
+  expect_files("D", {"trajectory.csv", "summary.json", "plot.png", "scenario.toml"});
   expect_png(dir_ / "D" / "plot.png");
   EXPECT_NE(r.out.find("converged"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("D/"), std::string::npos) << r.out;
@@ -119,8 +89,7 @@ TEST_F(CliTest, SimulateDiscreteCsv) {
   const RunResult r = slvs("simulate --scenario " + sh_quote(kDefaultScenario) +
                            " --set 'simulation.mode=\"discrete\"' --out sim");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"trajectory.csv", "summary.json", "scenario.toml"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "sim" / file)) << file;
+  expect_files("sim", {"trajectory.csv", "summary.json", "scenario.toml"});
   EXPECT_FALSE(fs::exists(dir_ / "sim" / "plot.png"));
   const json summary = read_json("sim/summary.json");
   EXPECT_EQ(summary["mode"], "discrete");

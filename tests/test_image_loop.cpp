@@ -227,11 +227,6 @@ TEST(ImageLoop, BadInput) {
 class ImageCommands : public slvs::testing::CliFixture {
  protected:
   slvs::testing::RunResult run(const std::string& args) const { return slvs(args); }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
-    return names;
-  }
   const std::string scenario_ = slvs::testing::default_scenario_path();
 };
 
@@ -269,11 +264,10 @@ TEST_F(ImageCommands, ValidateWritesEveryOutput) {
   const auto r = run("validate --scenario '" + scenario_ +
                      "' --out v --frames 2 --set simulation.t_final=0.4");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* name :
-       {"validate.csv", "summary.json", "scenario.toml", "spot_error.png",
-        "trajectory_difference.png", "error_norm.png", "frame_00000.png", "frame_00010.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "v" / name)) << name;
-  const auto summary = nlohmann::json::parse(slvs::testing::read_text(dir_ / "v" / "summary.json"));
+  expect_files(
+      "v", {"validate.csv", "summary.json", "scenario.toml", "spot_error.png",
+            "trajectory_difference.png", "error_norm.png", "frame_00000.png", "frame_00010.png"});
+  const auto summary = read_json("v/summary.json");
   EXPECT_EQ(summary["frames"], 11);
   EXPECT_EQ(summary["image_loop"]["reason"], "time_limit");
   EXPECT_EQ(summary["analytic_loop"]["reason"], "time_limit");

@@ -354,9 +354,8 @@ TEST_F(LayoutCli, OptimiseWritesAReproducibleLayoutThatSimulatesAndSweeps) {
                      " --objective conditioning --objective noise=0.01 --seed 2 --out opt --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  for (const char* f : {"layout.toml", "report.json", "layout.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "opt" / f)) << f;
-  const json report = json::parse(read_text(dir_ / "opt/report.json"));
+  expect_files("opt", {"layout.toml", "report.json", "layout.png"});
+  const json report = read_json("opt/report.json");
   EXPECT_EQ(report["features"], "points");
   EXPECT_TRUE(report["best"]["constraint_margins"]["feasible"].get<bool>());
   EXPECT_LE(report["best"]["objective"].get<double>(),
@@ -387,7 +386,7 @@ TEST_F(LayoutCli, OptimiseWritesAReproducibleLayoutThatSimulatesAndSweeps) {
   // slvs simulate accepts it and converges.
   r = slvs("simulate --scenario opt/layout.toml --out sim");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const json summary = json::parse(read_text(dir_ / "sim/summary.json"));
+  const json summary = read_json("sim/summary.json");
   EXPECT_TRUE(summary["converged"].get<bool>());
   EXPECT_EQ(summary["feature_set"], "points");
 
@@ -443,15 +442,8 @@ TEST_F(LayoutCli, ErrorsAreOneLineWithExitTwoAndNoOutputs) {
       {"", "--objective is required"},
   };
   for (const auto& [args, what] : cases) {
-    const RunResult r = slvs(base + args);
-    EXPECT_EQ(r.exit_code, 2) << args;
-    std::istringstream in(r.err);
-    std::vector<std::string> lines;
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    ASSERT_EQ(lines.size(), 1u) << args << "\n" << r.err;
-    EXPECT_EQ(lines[0].rfind("slvs: error: ", 0), 0u) << lines[0];
-    EXPECT_NE(lines[0].find(what), std::string::npos)
-        << "expected '" << what << "' in " << lines[0];
+    SCOPED_TRACE(args);
+    expect_error_line(slvs(base + args), what);
     EXPECT_FALSE(fs::exists(dir_ / "out")) << args;
     for (const auto& entry : fs::directory_iterator(dir_))
       EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos);

@@ -66,7 +66,7 @@ TEST_F(MpiTest, SweepTwoRanksMatchOneProcess) {
   const std::string csv = read_text(dir_ / "S1" / "sweep.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 25);
   EXPECT_EQ(csv, read_text(dir_ / "S2" / "sweep.csv"));
-  const json summary = json::parse(read_text(dir_ / "S2" / "summary.json"));
+  const json summary = read_json("S2/summary.json");
   EXPECT_EQ(summary["timing"]["processes"], 2);
   EXPECT_EQ(summary["timing"]["computed"], 24);
   // Only rank 0 reports: one summary on stdout, one final progress line on stderr.
@@ -144,7 +144,7 @@ TEST_F(MpiTest, ResumeUnderMpiOfAnInterruptedRun) {
 
   const RunResult resumed = run(kMpirun, kResumeArgs + " --resume --out K");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  const json summary = json::parse(read_text(dir_ / "K" / "summary.json"));
+  const json summary = read_json("K/summary.json");
   EXPECT_EQ(summary["timing"]["processes"], 2);
   EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), crash_after);
   EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - crash_after);
@@ -167,7 +167,7 @@ TEST_F(MpiTest, ResumeByOneProcessOfAnInterruptedMpiRun) {
 
   const RunResult resumed = run("", kResumeArgs + " --resume --out K");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  const json summary = json::parse(read_text(dir_ / "K" / "summary.json"));
+  const json summary = read_json("K/summary.json");
   EXPECT_EQ(summary["timing"]["resumed"].get<std::size_t>(), journaled);
   EXPECT_EQ(summary["timing"]["computed"].get<std::size_t>(), points - journaled);
   ASSERT_EQ(run("", kResumeArgs + " --out U").exit_code, 0);

@@ -55,23 +55,8 @@ class OutputSafety : public CliFixture {
   }
   // Exit 2, one stderr line naming `path` and containing `why`, nothing on stdout.
   void expect_refusal(const RunResult& r, const std::string& path, const std::string& why) {
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    const auto err = lines(r.err);
-    ASSERT_EQ(err.size(), 1u) << r.err;
-    EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-    EXPECT_NE(err[0].find(path), std::string::npos) << "expected '" << path << "' in " << err[0];
-    EXPECT_NE(err[0].find(why), std::string::npos) << "expected '" << why << "' in " << err[0];
+    expect_error_line(r, {path, why});
     EXPECT_TRUE(r.out.empty()) << r.out;
-  }
-  // Names in dir_ that look like staging leftovers.
-  std::vector<std::string> leftovers() const {
-    std::vector<std::string> found;
-    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
-      const std::string name = e.path().filename().string();
-      if (name.find(".tmp-") != std::string::npos || name.find(".old-") != std::string::npos)
-        found.push_back(e.path().string());
-    }
-    return found;
   }
 };
 

@@ -246,32 +246,14 @@ TEST(RunPoints, RowsInIndexOrderWhateverTheThreads) {
 
 using namespace slvs::testing;
 
-class SweepCli : public CliFixture {
- protected:
-  // Everything in dir_ except the named entries.
-  std::vector<std::string> entries_except(const std::set<std::string>& keep) const {
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(dir_))
-      if (!keep.count(e.path().filename().string())) found.push_back(e.path().filename().string());
-    return found;
-  }
-
-  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
-};
-
-void expect_png(const fs::path& p) {
-  const std::string png = read_text(p);
-  ASSERT_GE(png.size(), 8u) << p;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
-}
+class SweepCli : public CliFixture {};
 
 const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
 
 TEST_F(SweepCli, OneParameterOutputs) {
   const RunResult r = slvs("sweep " + kScenarioArg + " --param controller.gain=0.5:2:4 --out S");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "S" / file)) << file;
+  expect_files("S", {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"});
   expect_png(dir_ / "S" / "sweep.png");
   const auto rows = lines(read_text(dir_ / "S" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
@@ -299,7 +281,7 @@ TEST_F(SweepCli, OneParameterOutputs) {
   EXPECT_EQ(summary["timing"]["processes"], 1);
   EXPECT_NE(r.out.find("4 points"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("sweep: 4 points in"), std::string::npos) << r.err;  // progress summary
-  EXPECT_EQ(entries_except({"S"}), std::vector<std::string>{});  // no journal, no staging
+  EXPECT_EQ(entries({"S"}), std::vector<std::string>{});  // no journal, no staging
 }
 
 TEST_F(SweepCli, HeatMapsCurvesAndMonteCarloPlots) {
@@ -376,16 +358,7 @@ TEST_F(SweepCli, BadInputFailsCleanly) {
       {"--param controller.gain=0:1:2 --threads 0", "--threads"},
       {"--param controller.gain=0:1:2 --set controller.gain=-1", "controller.gain: must be > 0"},
   };
-  for (const auto& [args, what] : cases) {
-    const RunResult r = slvs("sweep " + kScenarioArg + " " + args + " --out X");
-    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
-    const auto err = lines(r.err);
-    ASSERT_EQ(err.size(), 1u) << args << ": " << r.err;
-    EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-    EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(entries_except({}), std::vector<std::string>{}) << args;  // no X, no X.partial
-  }
+  expect_each_fails_cleanly("sweep " + kScenarioArg, cases);
   const RunResult r = slvs("sweep --param controller.gain=0:1:2 --out X");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;

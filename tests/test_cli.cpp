@@ -208,42 +208,27 @@ struct BadCase {
   bool with_out = true;
 };
 
-const char* kParallelLaser = R"(name = "parallel"
-[sensor]
-layout = "explicit"
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [-0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, -0.1, 0.0]
-direction = [1.0, 0.0, 0.0]
-[task]
-features = "points"
-)";
+// An explicit sensor of four lasers: three along the optical axis from (0.1, 0, 0), (0, 0.1, 0)
+// and (-0.1, 0, 0), the fourth from `origin` along `direction` (TOML arrays' contents).
+std::string four_lasers_toml(const std::string& origin, const std::string& direction) {
+  std::string toml = "[sensor]\nlayout = \"explicit\"\n";
+  const auto laser = [&](const std::string& o, const std::string& d) {
+    toml += "[[sensor.laser]]\norigin = [" + o + "]\ndirection = [" + d + "]\n";
+  };
+  for (const char* o : {"0.1, 0.0, 0.0", "0.0, 0.1, 0.0", "-0.1, 0.0, 0.0"})
+    laser(o, "0.0, 0.0, 1.0");
+  laser(origin, direction);
+  return toml;
+}
+
+// The fourth laser is parallel to the plane.
+const std::string kParallelLaser = "name = \"parallel\"\n" +
+                                   four_lasers_toml("0.0, -0.1, 0.0", "1.0, 0.0, 0.0") +
+                                   "[task]\nfeatures = \"points\"\n";
 
 // The camera inside a sphere; the fourth laser points backwards and hits the wall behind it.
-const char* kBehindCamera = R"(name = "behind"
-[sensor]
-layout = "explicit"
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [-0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, -0.1, -0.1]
-direction = [0.0, 0.0, -1.0]
-[surface]
+const std::string kBehindCamera =
+    "name = \"behind\"\n" + four_lasers_toml("0.0, -0.1, -0.1", "0.0, 0.0, -1.0") + R"([surface]
 type = "sphere"
 center = [0.0, 0.0, 0.0]
 radius = 2.0

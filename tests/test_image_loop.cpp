@@ -17,11 +17,13 @@
 #include <slvs/vision/image_loop.hpp>
 
 #include "cli_fixture.hpp"
+#include "image_builders.hpp"
 
 namespace slvs {
 namespace {
 
 namespace fs = std::filesystem;
+using slvs::testing::paint_blob;
 
 ServoSystem discrete_default(std::vector<std::string> overrides = {}) {
   overrides.insert(overrides.begin(), "simulation.mode=\"discrete\"");
@@ -35,16 +37,10 @@ double rotation_deg(const Pose<double>& a, const Pose<double>& b) {
   return so3_log<double>(Eigen::Matrix3d(a.R.transpose() * b.R)).norm() / kDegToRad;
 }
 
-void paint_blob(cv::Mat& image, const Eigen::Vector2d& c, double sigma, double amplitude) {
-  const int r = int(std::ceil(4 * sigma)) + 1;
-  for (int y = int(c.y()) - r; y <= int(c.y()) + r; ++y)
-    for (int x = int(c.x()) - r; x <= int(c.x()) + r; ++x) {
-      if (x < 0 || y < 0 || x >= image.cols || y >= image.rows) continue;
-      const double dx = x + 0.5 - c.x(), dy = y + 0.5 - c.y();
-      const double v = image.at<unsigned char>(y, x) +
-                       amplitude * std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
-      image.at<unsigned char>(y, x) = static_cast<unsigned char>(std::min(255.0, v + 0.5));
-    }
+// The loop stopped at a frame the detector refused, the reason's detail starting with `detail`.
+void expect_detection_failed(const ImageLoopResult& r, const std::string& detail) {
+  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
+  EXPECT_EQ(r.summary.detail.rfind(detail, 0), 0u) << r.summary.detail;
 }
 
 // The requirement: in the default scenario (discrete, period 0.04 s), the loop on images ends
@@ -120,9 +116,7 @@ TEST(ImageLoop, StopsOnAnAmbiguousStrayBlob) {
       if (frame >= 5 && spot2) paint_blob(image, *spot2 + Eigen::Vector2d(0.0, 15.0), 1.0, 140.0);
     };
     const ImageLoopResult r = simulate_image_loop(sys, o);
-    EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
-    EXPECT_EQ(r.summary.detail.rfind("laser 2 ambiguous: 2 blobs within 20 px", 0), 0u)
-        << r.summary.detail;
+    expect_detection_failed(r, "laser 2 ambiguous: 2 blobs within 20 px");
     EXPECT_NE(r.summary.detail.find("(true spot 2: visible)"), std::string::npos);
     EXPECT_EQ(r.frames, 6);
     EXPECT_EQ(r.wrong_associations, 0);
@@ -155,8 +149,7 @@ TEST(ImageLoop, StopsWhenASpotDisappears) {
     if (frame == 3) image(cv::Rect(0, 180, 300, 120)).setTo(cv::Scalar(72));  // hides spot 3
   };
   const ImageLoopResult r = simulate_image_loop(sys, o);
-  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
-  EXPECT_EQ(r.summary.detail.rfind("laser 3 missing", 0), 0u) << r.summary.detail;
+  expect_detection_failed(r, "laser 3 missing");
   EXPECT_EQ(r.frames, 4);
   EXPECT_EQ(r.wrong_associations, 0);
 }
@@ -166,8 +159,7 @@ TEST(ImageLoop, StopsWhenASpotDisappears) {
 TEST(ImageLoop, StopsWhenASpotIsCutByTheBorder) {
   const ServoSystem sys = discrete_default({"camera.width=455"});
   const ImageLoopResult r = simulate_image_loop(sys);
-  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
-  EXPECT_EQ(r.summary.detail.rfind("laser 1 cut_by_border", 0), 0u) << r.summary.detail;
+  expect_detection_failed(r, "laser 1 cut_by_border");
   EXPECT_GT(r.frames, 10);
   EXPECT_EQ(r.wrong_associations, 0);
 }
@@ -177,8 +169,7 @@ TEST(ImageLoop, SaturatedSpotsStopUnlessAccepted) {
   ImageLoopOptions o;
   o.render.laser_irradiance = 4.0;
   const ImageLoopResult r = simulate_image_loop(sys, o);
-  EXPECT_EQ(r.summary.reason, slvs::StopReason::kDetectionFailed);
-  EXPECT_EQ(r.summary.detail.rfind("laser 1 saturated", 0), 0u) << r.summary.detail;
+  expect_detection_failed(r, "laser 1 saturated");
   EXPECT_EQ(r.frames, 1);
   o.accept_saturated = true;
   const ImageLoopResult accepted = simulate_image_loop(sys, o);

@@ -12,8 +12,12 @@
 #include <slvs/vision/detect.hpp>
 #include <slvs/vision/render.hpp>
 
+#include "image_builders.hpp"
+
 namespace slvs {
 namespace {
+
+using slvs::testing::paint_blob;
 
 ServoSystem default_system(const std::vector<std::string>& overrides = {}) {
   return build_servo_system(parse_scenario(default_scenario_toml(), overrides, "default.toml"));
@@ -30,24 +34,23 @@ Pose<double> looking_at(double depth, double tilt_deg, double azimuth,
   return p;
 }
 
+// The default detector of the system's model camera and sensor, on one image.
+DetectionResult detect(const ServoSystem& sys, const cv::Mat& image) {
+  return SpotDetector(sys.model_camera, sys.model_sensor).detect(image);
+}
+
+// The default render options but the lasers' peak irradiance (0: no spots, 4: saturated ones).
+RenderOptions with_laser_irradiance(double irradiance) {
+  RenderOptions o;
+  o.laser_irradiance = irradiance;
+  return o;
+}
+
 RenderOptions noise_free() {
   RenderOptions o;
   o.read_noise = 0.0;
   o.electrons_per_grey = 0.0;
   return o;
-}
-
-// Adds a Gaussian blob (sigma px, amplitude grey levels) at a continuous pixel position.
-void paint_blob(cv::Mat& image, const Eigen::Vector2d& c, double sigma, double amplitude) {
-  const int r = int(std::ceil(4 * sigma)) + 1;
-  for (int y = int(c.y()) - r; y <= int(c.y()) + r; ++y)
-    for (int x = int(c.x()) - r; x <= int(c.x()) + r; ++x) {
-      if (x < 0 || y < 0 || x >= image.cols || y >= image.rows) continue;
-      const double dx = x + 0.5 - c.x(), dy = y + 0.5 - c.y();
-      const double v = image.at<unsigned char>(y, x) +
-                       amplitude * std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
-      image.at<unsigned char>(y, x) = static_cast<unsigned char>(std::min(255.0, v + 0.5));
-    }
 }
 
 // ---- Renderer ----
@@ -75,8 +78,7 @@ TEST(Render, DeterministicPerSeedAndFrame) {
 // mean / electrons_per_grey; Gaussian tails (ziggurat) checked at 3 sigma.
 TEST(Render, BackgroundAndNoiseStatistics) {
   const ServoSystem sys = default_system();
-  RenderOptions o;
-  o.laser_irradiance = 0.0;
+  RenderOptions o = with_laser_irradiance(0.0);
   o.read_noise = 3.0;
   o.electrons_per_grey = 10.0;
   const double tilt = 20.0;
@@ -205,8 +207,7 @@ TEST(Render, SphereAndOcclusion) {
   const Pose<double> start = pose_from_position_rotation_deg<double>(
       sys.scenario.task.initial_position, sys.scenario.task.initial_rotation_deg);
   const RenderedFrame f = render_frame(sys, start);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const DetectionResult d = detect(sys, f.image);
   for (std::size_t k = 0; k < 4; ++k) {
     ASSERT_TRUE(f.truth[k].visible);
     ASSERT_EQ(d.lasers[k].status, DetectionStatus::kOk) << d.failure();
@@ -331,11 +332,8 @@ TEST(Detect, EpipolarSegmentsContainThePerfectSpots) {
 
 TEST(Detect, FrameWithoutSpotsReportsEveryLaserMissing) {
   const ServoSystem sys = default_system();
-  RenderOptions o;
-  o.laser_irradiance = 0.0;
-  const RenderedFrame f = render_frame(sys, looking_at(0.7, 10.0, 0.0), o);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const RenderedFrame f = render_frame(sys, looking_at(0.7, 10.0, 0.0), with_laser_irradiance(0.0));
+  const DetectionResult d = detect(sys, f.image);
   for (const auto& l : d.lasers) {
     EXPECT_EQ(l.status, DetectionStatus::kMissing);
     EXPECT_FALSE(l.pixel.has_value());
@@ -353,8 +351,7 @@ TEST(Detect, SpotCutByTheBorder) {
   const RenderedFrame f = render_frame(sys, looking_at(Z, 0.0, 0.0));
   ASSERT_TRUE(f.truth[0].visible);
   ASSERT_NEAR(f.truth[0].pixel.x(), 639.0, 1e-9);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const DetectionResult d = detect(sys, f.image);
   EXPECT_EQ(d.lasers[0].status, DetectionStatus::kCutByBorder) << d.failure();
   EXPECT_EQ(d.lasers[2].status, DetectionStatus::kCutByBorder);
   EXPECT_TRUE(d.lasers[0].pixel.has_value());
@@ -365,11 +362,8 @@ TEST(Detect, SpotCutByTheBorder) {
 
 TEST(Detect, SaturatedSpot) {
   const ServoSystem sys = default_system();
-  RenderOptions o;
-  o.laser_irradiance = 4.0;
-  const RenderedFrame f = render_frame(sys, looking_at(0.6, 5.0, 0.0), o);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const RenderedFrame f = render_frame(sys, looking_at(0.6, 5.0, 0.0), with_laser_irradiance(4.0));
+  const DetectionResult d = detect(sys, f.image);
   for (std::size_t k = 0; k < 4; ++k) {
     EXPECT_EQ(d.lasers[k].status, DetectionStatus::kSaturated);
     ASSERT_TRUE(d.lasers[k].pixel.has_value());
@@ -387,8 +381,7 @@ TEST(Detect, StrayBlobOffTheEpipolarLinesIsRejected) {
   RenderedFrame f = render_frame(sys, looking_at(0.7, 10.0, 0.4));
   const Eigen::Vector2d stray(500.0, 400.0);  // far from every segment (the cross's diagonals)
   paint_blob(f.image, stray, 1.2, 150.0);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const DetectionResult d = detect(sys, f.image);
   EXPECT_TRUE(d.usable()) << d.failure();
   ASSERT_EQ(d.rejected.size(), 1u);
   EXPECT_EQ(d.rejected[0].reason, BlobRejection::kOffEpipolar);
@@ -443,8 +436,7 @@ TEST(Detect, LargeBrightObjectIsBackground) {
   const ServoSystem sys = default_system();
   RenderedFrame f = render_frame(sys, looking_at(0.7, 10.0, 0.4));
   cv::circle(f.image, cv::Point(560, 240), 20, cv::Scalar(250), -1);
-  SpotDetector det(sys.model_camera, sys.model_sensor);
-  const DetectionResult d = det.detect(f.image);
+  const DetectionResult d = detect(sys, f.image);
   EXPECT_TRUE(d.usable()) << d.failure();
   for (const auto& r : d.rejected) {
     EXPECT_EQ(r.reason, BlobRejection::kTooSmall);
@@ -460,8 +452,7 @@ TEST(Detect, MisalignedSensorNeedsAWiderGate) {
   const ServoSystem sys = build_servo_system(
       load_scenario_file(std::string(SLVS_SOURCE_DIR) + "/scenarios/misaligned_robust.toml"));
   const RenderedFrame f0 = render_frame(sys, sys.desired_pose);
-  EXPECT_EQ(SpotDetector(sys.model_camera, sys.model_sensor).detect(f0.image).lasers[0].status,
-            DetectionStatus::kMissing);
+  EXPECT_EQ(detect(sys, f0.image).lasers[0].status, DetectionStatus::kMissing);
   DetectorOptions wide;
   wide.gate = 50.0;
   SpotDetector det(sys.model_camera, sys.model_sensor, wide);

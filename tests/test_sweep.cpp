@@ -313,23 +313,28 @@ TEST_F(SweepCli, ByteIdenticalForAnyThreadCount) {
       "sweep " + kScenarioArg +
       " --param controller.gain=0.6:1.8:4 --param 'errors.sensor_rotation_deg[1]=-0.5:0.5:3'"
       " --no-plot --quiet";
-  ASSERT_EQ(slvs(grid + " --threads 1 --out G1").exit_code, 0);
-  ASSERT_EQ(slvs(grid + " --threads 2 --out G2").exit_code, 0);
-  ASSERT_EQ(slvs(grid + " --threads 3 --out G3").exit_code, 0);
-  const std::string g1 = read_text(dir_ / "G1" / "sweep.csv");
+  // Runs `args --out out`, which must succeed.
+  const auto run_to = [&](const std::string& args, const std::string& out) {
+    ASSERT_EQ(slvs(args + " --out " + out).exit_code, 0) << args;
+  };
+  const auto csv = [&](const std::string& out) { return read_text(dir_ / out / "sweep.csv"); };
+  for (int threads : {1, 2, 3})
+    ASSERT_NO_FATAL_FAILURE(
+        run_to(grid + " --threads " + std::to_string(threads), "G" + std::to_string(threads)));
+  const std::string g1 = csv("G1");
   EXPECT_EQ(lines(g1).size(), 13u);
-  EXPECT_EQ(g1, read_text(dir_ / "G2" / "sweep.csv"));
-  EXPECT_EQ(g1, read_text(dir_ / "G3" / "sweep.csv"));
+  EXPECT_EQ(g1, csv("G2"));
+  EXPECT_EQ(g1, csv("G3"));
 
   const std::string mc = "sweep " + kScenarioArg +
                          " --param controller.gain=0.6:1.8 --param errors.u0_offset=-8:8"
                          " --samples 8 --no-plot --quiet";
-  ASSERT_EQ(slvs(mc + " --seed 11 --threads 1 --out M1").exit_code, 0);
-  ASSERT_EQ(slvs(mc + " --seed 11 --threads 2 --out M2").exit_code, 0);
-  ASSERT_EQ(slvs(mc + " --seed 12 --threads 2 --out M3").exit_code, 0);
-  const std::string m1 = read_text(dir_ / "M1" / "sweep.csv");
-  EXPECT_EQ(m1, read_text(dir_ / "M2" / "sweep.csv"));
-  EXPECT_NE(m1, read_text(dir_ / "M3" / "sweep.csv"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 11 --threads 1", "M1"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 11 --threads 2", "M2"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 12 --threads 2", "M3"));
+  const std::string m1 = csv("M1");
+  EXPECT_EQ(m1, csv("M2"));
+  EXPECT_NE(m1, csv("M3"));
   // The drawn values are those of monte_carlo_values.
   const std::vector<ParamRange> boxes{{"controller.gain", 0.6, 1.8, 0},
                                       {"errors.u0_offset", -8, 8, 0}};

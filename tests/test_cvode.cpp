@@ -45,6 +45,30 @@ Eigen::VectorXd Scalar(double v) {
   return Eigen::VectorXd::Constant(1, v);
 }
 
+// Starts the one-state `integrator` at x(0) = 1 and advances it to `t`: the result, x the state
+// reached.
+CvodeIntegrator::Result advance_from_one(CvodeIntegrator& integrator, double t,
+                                         Eigen::VectorXd& x) {
+  integrator.reset(0.0, Scalar(1.0));
+  return integrator.advance(t, x);
+}
+
+// The same for the one-state `rhs`, default tolerances and at most `max_steps` steps.
+CvodeIntegrator::Result advance_from_one(const OdeRhs& rhs, long max_steps, double t,
+                                         Eigen::VectorXd& x) {
+  CvodeOptions options;
+  options.max_steps = max_steps;
+  CvodeIntegrator integrator(1, rhs, options);
+  return advance_from_one(integrator, t, x);
+}
+
+// The oscillator, tight Adams tolerances, at most `max_steps` steps per reset().
+CvodeIntegrator oscillator_with_budget(long max_steps) {
+  CvodeOptions options = Tight(CvodeMethod::kAdams);
+  options.max_steps = max_steps;
+  return CvodeIntegrator(2, kOscillator, options);
+}
+
 class CvodeMethodTest : public ::testing::TestWithParam<CvodeMethod> {};
 
 INSTANTIATE_TEST_SUITE_P(BothMethods, CvodeMethodTest,
@@ -55,9 +79,8 @@ INSTANTIATE_TEST_SUITE_P(BothMethods, CvodeMethodTest,
 
 TEST_P(CvodeMethodTest, ExponentialDecayMatchesClosedForm) {
   CvodeIntegrator integrator(1, kDecay, Tight(GetParam()));
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  const auto result = integrator.advance(2.0, x);
+  const auto result = advance_from_one(integrator, 2.0, x);
   ASSERT_EQ(result.status, Status::kReachedTime) << result.message;
   EXPECT_EQ(result.t, 2.0);
   EXPECT_EQ(integrator.current_time(), 2.0);
@@ -85,9 +108,8 @@ TEST(CvodeIntegrator, RootFiresAtLn2AndIntegrationContinues) {
     g[0] = x[0] - 0.5;
     return 0;
   });
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  auto result = integrator.advance(2.0, x);
+  auto result = advance_from_one(integrator, 2.0, x);
   ASSERT_EQ(result.status, Status::kRoot) << result.message;
   EXPECT_EQ(result.roots, std::vector<int>{0});
   EXPECT_EQ(result.flag, 2);  // CV_ROOT_RETURN
@@ -109,9 +131,8 @@ TEST(CvodeIntegrator, SeveralRootsFireInOrder) {
     g[1] = x[0] - 0.25;
     return 0;
   });
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  auto result = integrator.advance(3.0, x);
+  auto result = advance_from_one(integrator, 3.0, x);
   ASSERT_EQ(result.status, Status::kRoot);
   EXPECT_EQ(result.roots, std::vector<int>{0});
   EXPECT_NEAR(result.t, std::log(2.0), 1e-8);
@@ -195,9 +216,8 @@ TEST(CvodeIntegrator, ThrowingRootFunctionReportsFailure) {
     g[0] = 1.0;
     return 0;
   });
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  const auto result = integrator.advance(2.0, x);
+  const auto result = advance_from_one(integrator, 2.0, x);
   EXPECT_EQ(result.status, Status::kFailure);
   EXPECT_EQ(result.message, "root boom");
 }
@@ -207,12 +227,8 @@ TEST(CvodeIntegrator, NanRhsFailsWithoutHanging) {
     dxdt.setConstant(std::numeric_limits<double>::quiet_NaN());
     return 0;
   };
-  CvodeOptions options;
-  options.max_steps = 50;
-  CvodeIntegrator integrator(1, rhs, options);
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  const auto result = integrator.advance(1.0, x);
+  const auto result = advance_from_one(rhs, 50, 1.0, x);
   EXPECT_EQ(result.status, Status::kFailure);
   EXPECT_FALSE(result.message.empty());
   EXPECT_EQ(result.t, 0.0);
@@ -225,12 +241,8 @@ TEST(CvodeIntegrator, RhsTurningNanMidwayFailsNearThatTime) {
     if (t > 1.0) dxdt[0] = std::numeric_limits<double>::quiet_NaN();
     return 0;
   };
-  CvodeOptions options;
-  options.max_steps = 500;
-  CvodeIntegrator integrator(1, rhs, options);
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  const auto result = integrator.advance(2.0, x);
+  const auto result = advance_from_one(rhs, 500, 2.0, x);
   EXPECT_EQ(result.status, Status::kFailure);
   EXPECT_LE(result.t, 1.0 + 1e-9);
   EXPECT_TRUE(Contains(result.message, "non-finite"));
@@ -242,17 +254,14 @@ TEST(CvodeIntegrator, NanRootFunctionFails) {
     g[0] = std::numeric_limits<double>::quiet_NaN();
     return 0;
   });
-  integrator.reset(0.0, Scalar(1.0));
   Eigen::VectorXd x;
-  const auto result = integrator.advance(1.0, x);
+  const auto result = advance_from_one(integrator, 1.0, x);
   EXPECT_EQ(result.status, Status::kFailure);
   EXPECT_TRUE(Contains(result.message, "non-finite"));
 }
 
 TEST(CvodeIntegrator, MaxStepsBudgetInOneCall) {
-  CvodeOptions options = Tight(CvodeMethod::kAdams);
-  options.max_steps = 20;
-  CvodeIntegrator integrator(2, kOscillator, options);
+  CvodeIntegrator integrator = oscillator_with_budget(20);
   integrator.reset(0.0, Eigen::Vector2d(1.0, 0.0));
   Eigen::VectorXd x;
   const auto result = integrator.advance(100.0, x);
@@ -267,9 +276,7 @@ TEST(CvodeIntegrator, MaxStepsBudgetInOneCall) {
 }
 
 TEST(CvodeIntegrator, MaxStepsBudgetIsCumulativeAcrossCalls) {
-  CvodeOptions options = Tight(CvodeMethod::kAdams);
-  options.max_steps = 200;
-  CvodeIntegrator integrator(2, kOscillator, options);
+  CvodeIntegrator integrator = oscillator_with_budget(200);
   integrator.reset(0.0, Eigen::Vector2d(1.0, 0.0));
   Eigen::VectorXd x;
   CvodeIntegrator::Result result{};

@@ -74,6 +74,12 @@ class InteractionProperty : public ::testing::TestWithParam<PropertyCase> {
     });
   }
 
+  // The spots measured at camera pose `pose` (true sensor and camera, model camera).
+  LaserMeasurement<double> measure_at(const Pose<double>& pose) const {
+    return measure_spots(system_.true_sensor, system_.true_camera, system_.model_camera,
+                         pulled_back(system_.surface_world, pose));
+  }
+
   Scenario scenario_;
   ServoSystem system_;
   std::vector<Pose<double>> poses_;
@@ -109,9 +115,7 @@ class FeatureJacobianProperty : public InteractionProperty {};
 TEST_P(FeatureJacobianProperty, FeatureJacobianMatchesAutodiff) {
   ASSERT_GE(poses_.size(), 100u);
   for (const auto& pose : poses_) {
-    const LaserMeasurement<double> m =
-        measure_spots(system_.true_sensor, system_.true_camera, system_.model_camera,
-                      pulled_back(system_.surface_world, pose));
+    const LaserMeasurement<double> m = measure_at(pose);
     const int n = int(m.measured.size());
     ASSERT_LE(2 * n, 16);
     ImagePoints<Dual> p;
@@ -138,9 +142,7 @@ class PerfectPlaneProperty : public InteractionProperty {};
 TEST_P(PerfectPlaneProperty, ModelInteractionIsExact) {
   ASSERT_GE(poses_.size(), 100u);
   for (const auto& pose : poses_) {
-    const LaserMeasurement<double> m =
-        measure_spots(system_.true_sensor, system_.true_camera, system_.model_camera,
-                      pulled_back(system_.surface_world, pose));
+    const LaserMeasurement<double> m = measure_at(pose);
     const MatX6<double> L_hat =
         model_interaction<double>(system_.features, system_.model_sensor, m.measured);
     const MatX6<double> L = evaluate_pose(system_, pose).L;

@@ -47,14 +47,26 @@ Box interval_box(std::initializer_list<std::pair<double, double>> bounds) {
   return Box(lo, hi);
 }
 
-TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
-  auto problem =
-      VectorFieldProblem::make(Cubic{}, interval_box({{-3.0, 3.0}}), Box(),
-                               Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1));
+// The field `f` on the search box, without parameters, with V = |x|^2 (P = I, centred at 0).
+template <class F>
+std::unique_ptr<VectorFieldProblem> problem_without_parameters(F f, const Box& search) {
+  const int n = search.dim();
+  return VectorFieldProblem::make(f, search, Box(), Eigen::MatrixXd::Identity(n, n),
+                                  Eigen::VectorXd::Zero(n));
+}
+
+// A work budget (reproducible, unlike a time budget), the level searched from 0.1 % below the
+// falsification bound.
+CertifyOptions known_answer_options(long work_budget) {
   CertifyOptions opt;
-  opt.work_budget = 200'000;
+  opt.work_budget = work_budget;
   opt.level_margin = 1e-3;
-  const CertifyResult r = certify(*problem, opt);
+  return opt;
+}
+
+TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
+  auto problem = problem_without_parameters(Cubic{}, interval_box({{-3.0, 3.0}}));
+  const CertifyResult r = certify(*problem, known_answer_options(200'000));
   ASSERT_EQ(r.verdict, "certified") << r.detail;
   EXPECT_GE(r.level, 0.95);
   EXPECT_LT(r.level, 1.0);
@@ -66,9 +78,7 @@ TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
 }
 
 TEST(CertifyKnownAnswers, CubicRefusesALevelAboveOne) {
-  auto problem =
-      VectorFieldProblem::make(Cubic{}, interval_box({{-3.0, 3.0}}), Box(),
-                               Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1));
+  auto problem = problem_without_parameters(Cubic{}, interval_box({{-3.0, 3.0}}));
   CertifyOptions opt;
   opt.level = 1.1;
   const CertifyResult r = certify(*problem, opt);
@@ -83,13 +93,8 @@ TEST(CertifyKnownAnswers, CubicRefusesALevelAboveOne) {
 
 TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
   const double c_true = 2.66673 * 2.66673;  // 7.1114...
-  auto problem =
-      VectorFieldProblem::make(Parrilo{}, interval_box({{-5.0, 5.0}, {-5.0, 5.0}}), Box(),
-                               Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2));
-  CertifyOptions opt;
-  opt.work_budget = 400'000;
-  opt.level_margin = 1e-3;
-  const CertifyResult r = certify(*problem, opt);
+  auto problem = problem_without_parameters(Parrilo{}, interval_box({{-5.0, 5.0}, {-5.0, 5.0}}));
+  const CertifyResult r = certify(*problem, known_answer_options(400'000));
   ASSERT_EQ(r.verdict, "certified") << r.detail;
   // 2.66673 is rounded to 6 digits: allow that rounding above (2 * 5e-6 relative).
   EXPECT_LE(r.level, c_true * (1.0 + 1e-5));

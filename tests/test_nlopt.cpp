@@ -55,6 +55,22 @@ Reference reference_optimum() {
   return {std::cos(t), std::sin(t), f(t)};
 }
 
+// `algorithm` within `max_evaluations`, the other options left at their defaults.
+NloptOptions budgeted(nlopt::algorithm algorithm, long max_evaluations) {
+  NloptOptions o;
+  o.algorithm = algorithm;
+  o.max_evaluations = max_evaluations;
+  return o;
+}
+
+// res is the reference optimum: each coordinate within tol_x, the value within tol_f.
+void expect_reference_optimum(const NloptResult& res, double tol_x, double tol_f) {
+  const Reference r = reference_optimum();
+  EXPECT_NEAR(res.x[0], r.x, tol_x);
+  EXPECT_NEAR(res.x[1], r.y, tol_x);
+  EXPECT_NEAR(res.f, r.f, tol_f);
+}
+
 TEST(Nlopt, ReferenceOptimumIsTheDocumentedOne) {
   const Reference r = reference_optimum();
   EXPECT_NEAR(r.x, 0.7864, 1e-4);
@@ -63,47 +79,33 @@ TEST(Nlopt, ReferenceOptimumIsTheDocumentedOne) {
 }
 
 TEST(Nlopt, CobylaFindsTheConstrainedRosenbrockOptimum) {
-  const Reference r = reference_optimum();
-  NloptOptions o;
-  o.algorithm = nlopt::LN_COBYLA;
-  o.max_evaluations = 20000;
+  NloptOptions o = budgeted(nlopt::LN_COBYLA, 20000);
   o.xtol_rel = 1e-10;
   const NloptResult res = minimise(rosenbrock_on_disc(), {0.0, 0.0}, o);
   ASSERT_TRUE(res.feasible);
   EXPECT_TRUE(res.constraints_native);
-  EXPECT_NEAR(res.x[0], r.x, 1e-5);
-  EXPECT_NEAR(res.x[1], r.y, 1e-5);
-  EXPECT_NEAR(res.f, r.f, 1e-7);
+  expect_reference_optimum(res, 1e-5, 1e-7);
   EXPECT_LE(res.c[0], 1e-10);
 }
 
 TEST(Nlopt, SlsqpWithAnalyticGradientsFindsIt) {
-  const Reference r = reference_optimum();
-  NloptOptions o;
-  o.algorithm = nlopt::LD_SLSQP;
-  o.max_evaluations = 2000;
+  NloptOptions o = budgeted(nlopt::LD_SLSQP, 2000);
   o.xtol_rel = 1e-12;
   o.ftol_rel = 1e-14;
   const NloptResult res = minimise(rosenbrock_on_disc(), {0.0, 0.0}, o);
   ASSERT_TRUE(res.feasible);
-  EXPECT_NEAR(res.x[0], r.x, 1e-7);
-  EXPECT_NEAR(res.x[1], r.y, 1e-7);
-  EXPECT_NEAR(res.f, r.f, 1e-10);
+  expect_reference_optimum(res, 1e-7, 1e-10);
 }
 
 TEST(Nlopt, IsresThenCobylaFindsIt) {
   const Reference r = reference_optimum();
-  NloptOptions g;
-  g.algorithm = nlopt::GN_ISRES;
-  g.max_evaluations = 3000;
+  NloptOptions g = budgeted(nlopt::GN_ISRES, 3000);
   g.seed = 7;
   const NloptResult global = minimise(rosenbrock_on_disc(), {-1.0, 1.0}, g);
   ASSERT_TRUE(global.feasible);
   EXPECT_EQ(global.code, nlopt::MAXEVAL_REACHED);  // ISRES never meets xtol: budgeted
   EXPECT_EQ(global.evaluations, 3000 + 1);         // the budget, plus the re-check
-  NloptOptions l;
-  l.algorithm = nlopt::LN_COBYLA;
-  l.max_evaluations = 5000;
+  NloptOptions l = budgeted(nlopt::LN_COBYLA, 5000);
   l.xtol_rel = 1e-10;
   const NloptResult local = minimise(rosenbrock_on_disc(), global.x, l);
   ASSERT_TRUE(local.feasible);
@@ -113,9 +115,7 @@ TEST(Nlopt, IsresThenCobylaFindsIt) {
 
 // DIRECT-L refuses nonlinear constraints: kAuto penalises, kNative is an error.
 TEST(Nlopt, DirectIsPenalisedAndNativeIsRefused) {
-  NloptOptions o;
-  o.algorithm = nlopt::GN_DIRECT_L;
-  o.max_evaluations = 3000;
+  NloptOptions o = budgeted(nlopt::GN_DIRECT_L, 3000);
   const NloptResult res = minimise(rosenbrock_on_disc(), {0.0, 0.0}, o);
   EXPECT_FALSE(res.constraints_native);
   ASSERT_TRUE(res.feasible);
@@ -125,9 +125,7 @@ TEST(Nlopt, DirectIsPenalisedAndNativeIsRefused) {
 }
 
 TEST(Nlopt, SameSeedSameRunOtherSeedOtherRun) {
-  NloptOptions o;
-  o.algorithm = nlopt::GN_ISRES;
-  o.max_evaluations = 500;
+  NloptOptions o = budgeted(nlopt::GN_ISRES, 500);
   o.seed = 11;
   const NloptResult a = minimise(rosenbrock_on_disc(), {0.0, 0.0}, o);
   const NloptResult b = minimise(rosenbrock_on_disc(), {0.0, 0.0}, o);
@@ -239,9 +237,7 @@ TEST(Nlopt, NonFiniteValuesAreNeverKept) {
   p.function = [](const std::vector<double>& x, bool, NloptEvaluation& out) {
     out.f = x[0] < 0.5 ? std::nan("") : (x[0] - 1.0) * (x[0] - 1.0);
   };
-  NloptOptions o;
-  o.algorithm = nlopt::GN_DIRECT_L;
-  o.max_evaluations = 300;
+  NloptOptions o = budgeted(nlopt::GN_DIRECT_L, 300);
   const NloptResult res = minimise(p, {1.5}, o);
   ASSERT_TRUE(res.feasible);
   EXPECT_TRUE(std::isfinite(res.f));
@@ -261,9 +257,7 @@ TEST(Nlopt, BadInputIsAnError) {
 
 TEST(Nlopt, TimeBudgetStopsTheRun) {
   NloptProblem p = rosenbrock_on_disc();
-  NloptOptions o;
-  o.algorithm = nlopt::GN_ISRES;
-  o.max_evaluations = 1000000000L;
+  NloptOptions o = budgeted(nlopt::GN_ISRES, 1000000000L);
   o.max_seconds = 0.2;
   o.seed = 3;
   // Stopped by the time budget, not by the (unreachable) evaluation budget, with a feasible

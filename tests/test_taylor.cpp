@@ -153,18 +153,25 @@ TEST(TaylorModel2, QuadraticPolynomialsAreExact) {
   EXPECT_NEAR(f.h[TM2::index(1, 1)].mid(), 0.0, 1e-15);
 }
 
+// Over x = [-0.5, 1]: 1/x and sqrt(x - 2) raise the undefined flag of T's bounds, sqrt(x + 1)
+// does not (`clear` and `flagged`: that flag).
+template <class T>
+void expect_undefined_flags(void (*clear)(), bool (*flagged)()) {
+  const T x = symbol<T>(-0.5, 1.0, 0);
+  clear();
+  (void)reciprocal(x);
+  EXPECT_TRUE(flagged());
+  clear();
+  (void)sqrt(x - T(2.0));
+  EXPECT_TRUE(flagged());
+  clear();
+  (void)sqrt(x + T(1.0));
+  EXPECT_FALSE(flagged());
+}
+
 TEST(TaylorModel2, UndefinedOperationsAreFlagged) {
   RoundingGuard guard;
-  clear_interval_undefined();
-  const TM2 x = symbol<TM2>(-0.5, 1.0, 0);
-  (void)reciprocal(x);
-  EXPECT_TRUE(interval_undefined());
-  clear_interval_undefined();
-  (void)sqrt(x - TM2(2.0));
-  EXPECT_TRUE(interval_undefined());
-  clear_interval_undefined();
-  (void)sqrt(x + TM2(1.0));
-  EXPECT_FALSE(interval_undefined());
+  expect_undefined_flags<TM2>(clear_interval_undefined, interval_undefined);
 }
 
 // ---- over MPFI (no RoundingGuard needed: MPFI rounds every bound itself) -----------------
@@ -202,21 +209,12 @@ TEST(TaylorModelMpfi, RemaindersHaveTheirOrder) {
 }
 
 TEST(TaylorModelMpfi, UndefinedOperationsAreFlagged) {
-  const MTM1 x = symbol<MTM1>(-0.5, 1.0, 0);
-  for (int order = 1; order <= 2; ++order) {
-    clear_mpfi_undefined();
-    if (order == 1)
-      (void)reciprocal(x);
-    else
-      (void)reciprocal(symbol<MTM2>(-0.5, 1.0, 0));
-    EXPECT_TRUE(mpfi_undefined()) << "order " << order;
+  {
+    SCOPED_TRACE("order 1");
+    expect_undefined_flags<MTM1>(clear_mpfi_undefined, mpfi_undefined);
   }
-  clear_mpfi_undefined();
-  (void)sqrt(x - MTM1(2.0));
-  EXPECT_TRUE(mpfi_undefined());
-  clear_mpfi_undefined();
-  (void)sqrt(x + MTM1(1.0));
-  EXPECT_FALSE(mpfi_undefined());
+  SCOPED_TRACE("order 2");
+  expect_undefined_flags<MTM2>(clear_mpfi_undefined, mpfi_undefined);
 }
 
 }  // namespace

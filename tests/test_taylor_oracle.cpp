@@ -126,6 +126,28 @@ struct Node {
   double lo = 0, hi = 0;  // kConst: lo; kWide: [lo, hi]
 };
 
+// The operator or function name of a binary operation or a function (Expr::str).
+const char* symbol(Op op) {
+  switch (op) {
+    case Op::kAdd:
+      return "+";
+    case Op::kSub:
+      return "-";
+    case Op::kMul:
+      return "*";
+    case Op::kDiv:
+      return "/";
+    case Op::kSqrt:
+      return "sqrt";
+    case Op::kAtan:
+      return "atan";
+    case Op::kSquare:
+      return "square";
+    default:
+      return "?";
+  }
+}
+
 struct Expr {
   std::vector<Node> nodes;
   int root = -1;
@@ -146,25 +168,15 @@ struct Expr {
         o << "[" << n.lo << ", " << n.hi << "]";
         break;
       case Op::kAdd:
-        o << "(" << str(n.a) << " + " << str(n.b) << ")";
-        break;
       case Op::kSub:
-        o << "(" << str(n.a) << " - " << str(n.b) << ")";
-        break;
       case Op::kMul:
-        o << "(" << str(n.a) << " * " << str(n.b) << ")";
-        break;
       case Op::kDiv:
-        o << "(" << str(n.a) << " / " << str(n.b) << ")";
+        o << "(" << str(n.a) << " " << symbol(n.op) << " " << str(n.b) << ")";
         break;
       case Op::kSqrt:
-        o << "sqrt(" << str(n.a) << ")";
-        break;
       case Op::kAtan:
-        o << "atan(" << str(n.a) << ")";
-        break;
       case Op::kSquare:
-        o << "square(" << str(n.a) << ")";
+        o << symbol(n.op) << "(" << str(n.a) << ")";
         break;
       case Op::kNeg:
         o << "-(" << str(n.a) << ")";

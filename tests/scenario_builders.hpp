@@ -19,41 +19,41 @@ struct SurfaceCase {
 };
 
 inline std::vector<SurfaceCase> surface_cases() {
-  std::vector<SurfaceCase> cases;
-  SurfaceConfig c;
-  c.type = SurfaceType::kPlane;
-  cases.push_back({"plane", c});
-  c = {};
-  c.type = SurfaceType::kSphere;  // convex, seen from outside
-  c.center = Eigen::Vector3d(0, 0, 1.5);
-  c.radius = 1.5;
-  cases.push_back({"sphere_convex", c});
-  c = {};
-  c.type = SurfaceType::kSphere;  // concave, camera inside
-  c.center = Eigen::Vector3d(0, 0, -2.5);
-  c.radius = 2.5;
-  cases.push_back({"sphere_concave", c});
-  c = {};
-  c.type = SurfaceType::kEllipticCylinder;
-  c.center = Eigen::Vector3d(0, 0, 1.0);
-  c.axis = Eigen::Vector3d::UnitY();
-  c.major_direction = Eigen::Vector3d::UnitZ();
-  c.radii = Eigen::Vector2d(1.0, 1.6);
-  cases.push_back({"elliptic_cylinder", c});
-  c = {};
-  c.type = SurfaceType::kHyperbolicCylinder;
-  c.center = Eigen::Vector3d(0, 0, 1.0);
-  c.axis = Eigen::Vector3d::UnitX();
-  c.major_direction = Eigen::Vector3d::UnitZ();
-  c.radii = Eigen::Vector2d(1.0, 1.2);
-  cases.push_back({"hyperbolic_cylinder", c});
-  c = {};
-  c.type = SurfaceType::kQuadric;  // paraboloid z = (x^2 + 2 y^2) / (2 R), R = 1.2
-  c.Q = Eigen::Vector3d(1.0 / 2.4, 2.0 / 2.4, 0.0).asDiagonal();
-  c.q = Eigen::Vector3d(0, 0, -0.5);
-  c.q0 = 0.0;
-  cases.push_back({"quadric_paraboloid", c});
-  return cases;
+  const auto sphere = [](double center_z, double radius) {
+    SurfaceConfig c;
+    c.type = SurfaceType::kSphere;
+    c.center = Eigen::Vector3d(0, 0, center_z);
+    c.radius = radius;
+    return c;
+  };
+  // Centred at (0, 0, 1), the local x (radius a = radii.x()) along the world z.
+  const auto cylinder = [](SurfaceType type, const Eigen::Vector3d& axis,
+                           const Eigen::Vector2d& radii) {
+    SurfaceConfig c;
+    c.type = type;
+    c.center = Eigen::Vector3d(0, 0, 1.0);
+    c.axis = axis;
+    c.major_direction = Eigen::Vector3d::UnitZ();
+    c.radii = radii;
+    return c;
+  };
+  SurfaceConfig plane;
+  plane.type = SurfaceType::kPlane;
+  SurfaceConfig paraboloid;  // z = (x^2 + 2 y^2) / (2 R), R = 1.2
+  paraboloid.type = SurfaceType::kQuadric;
+  paraboloid.Q = Eigen::Vector3d(1.0 / 2.4, 2.0 / 2.4, 0.0).asDiagonal();
+  paraboloid.q = Eigen::Vector3d(0, 0, -0.5);
+  paraboloid.q0 = 0.0;
+  return {
+      {"plane", plane},
+      {"sphere_convex", sphere(1.5, 1.5)},    // seen from outside
+      {"sphere_concave", sphere(-2.5, 2.5)},  // camera inside
+      {"elliptic_cylinder", cylinder(SurfaceType::kEllipticCylinder, Eigen::Vector3d::UnitY(),
+                                     Eigen::Vector2d(1.0, 1.6))},
+      {"hyperbolic_cylinder", cylinder(SurfaceType::kHyperbolicCylinder, Eigen::Vector3d::UnitX(),
+                                       Eigen::Vector2d(1.0, 1.2))},
+      {"quadric_paraboloid", paraboloid},
+  };
 }
 
 inline Scenario base_scenario(FeatureSetKind features, const SurfaceConfig& surface) {

@@ -1,6 +1,6 @@
 // Shared set-up of the benchmark programs: the default scenario (scenarios/default.toml, embedded
-// in the library) with one feature set swapped in, and the object_points variant. Everything here
-// runs outside the timed loops.
+// in the library) with one feature set swapped in, and the object_points variant; registering one
+// benchmark per feature set. Everything here runs outside the timed loops.
 #pragma once
 
 #include <benchmark/benchmark.h>
@@ -58,6 +58,14 @@ inline std::optional<ServoSystem> build_or_skip(benchmark::State& state, const S
 
 inline void skip(benchmark::State& state, const std::string& message) {
   state.SkipWithError(message.c_str());
+}
+
+// Registers `function(state, kind)` as "<name>/<feature set>" for each of `kinds`, in microseconds.
+template <class Function, class Kinds>
+void register_per_feature_set(const std::string& name, Function function, const Kinds& kinds) {
+  for (FeatureSetKind kind : kinds)
+    benchmark::RegisterBenchmark((name + "/" + to_string(kind)).c_str(), function, kind)
+        ->Unit(benchmark::kMicrosecond);
 }
 
 }  // namespace slvs::bench

@@ -81,14 +81,9 @@ void BM_ControlStepPlanar(benchmark::State& state, FeatureSetKind kind) {
 }
 
 const bool registered = [] {
-  for (FeatureSetKind kind : {FeatureSetKind::kDecoupled, FeatureSetKind::kRobust}) {
-    const std::string set = to_string(kind);
-    benchmark::RegisterBenchmark(("BM_ControlStep/" + set).c_str(), BM_ControlStep, kind)
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_ControlStepPlanar/" + set).c_str(), BM_ControlStepPlanar,
-                                 kind)
-        ->Unit(benchmark::kMicrosecond);
-  }
+  const std::array<FeatureSetKind, 2> sets = {FeatureSetKind::kDecoupled, FeatureSetKind::kRobust};
+  register_per_feature_set("BM_ControlStep", BM_ControlStep, sets);
+  register_per_feature_set("BM_ControlStepPlanar", BM_ControlStepPlanar, sets);
   return true;
 }();
 

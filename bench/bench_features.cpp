@@ -154,21 +154,11 @@ void BM_EvaluatePose(benchmark::State& state, FeatureSetKind kind) {
 }
 
 const bool registered = [] {
-  for (FeatureSetKind kind : kLaserSets) {
-    const std::string set = to_string(kind);
-    benchmark::RegisterBenchmark(("BM_FeaturesAndL/" + set).c_str(), BM_FeaturesAndL, kind)
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("BM_FiniteDifferenceL/" + set).c_str(), BM_FiniteDifferenceL,
-                                 kind)
-        ->Unit(benchmark::kMicrosecond);
-  }
-  for (FeatureSetKind kind : kLaserSets)
-    benchmark::RegisterBenchmark(("BM_EvaluatePose/" + std::string(to_string(kind))).c_str(),
-                                 BM_EvaluatePose, kind)
-        ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("BM_EvaluatePose/object_points", BM_EvaluatePose,
-                               FeatureSetKind::kObjectPoints)
-      ->Unit(benchmark::kMicrosecond);
+  register_per_feature_set("BM_FeaturesAndL", BM_FeaturesAndL, kLaserSets);
+  register_per_feature_set("BM_FiniteDifferenceL", BM_FiniteDifferenceL, kLaserSets);
+  register_per_feature_set("BM_EvaluatePose", BM_EvaluatePose, kLaserSets);
+  register_per_feature_set("BM_EvaluatePose", BM_EvaluatePose,
+                           std::array<FeatureSetKind, 1>{FeatureSetKind::kObjectPoints});
   return true;
 }();
 

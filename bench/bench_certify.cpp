@@ -129,24 +129,15 @@ BENCHMARK(BM_IntervalBoxEvaluation)->Unit(benchmark::kMicrosecond);
 // s = 0.0125 ... 1 (x 1000; s = 1 is the target) on one thread, then s = 0.5 and 1 on
 // two threads (the same boxes).
 BENCHMARK(BM_CertifyDecoupled)
-    ->Args({12, 1})
-    ->Args({25, 1})
-    ->Args({50, 1})
-    ->Args({100, 1})
-    ->Args({200, 1})
-    ->Args({500, 1})
-    ->Args({1000, 1})
-    ->Args({500, 2})
-    ->Args({1000, 2})
+    ->ArgsProduct({{12, 25, 50, 100, 200, 500, 1000}, {1}})
+    ->ArgsProduct({{500, 1000}, {2}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 
 // The checker: s = 0.2 and 0.5 on one thread, s = 0.5 and 1 (the target) on two.
 BENCHMARK(BM_CheckCertificate)
-    ->Args({200, 1})
-    ->Args({500, 1})
-    ->Args({500, 2})
-    ->Args({1000, 2})
+    ->ArgsProduct({{200, 500}, {1}})
+    ->ArgsProduct({{500, 1000}, {2}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
 

@@ -24,36 +24,7 @@ using nlohmann::json;
 using namespace slvs::testing;
 const std::string& kDefaultScenario = default_scenario_path();
 
-class CliTest : public CliFixture {
- protected:
-  // Entries of dir_ whose names mark staging leftovers.
-  std::vector<std::string> leftovers() const {
-    std::vector<std::string> found;
-    for (const auto& entry : fs::recursive_directory_iterator(dir_)) {
-      const std::string name = entry.path().filename().string();
-      if (name.find(".tmp-") != std::string::npos || name.find(".old-") != std::string::npos)
-        found.push_back(entry.path().string());
-    }
-    return found;
-  }
-
-  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
-};
-
-void expect_png(const fs::path& p) {
-  const std::string png = read_text(p);
-  ASSERT_GE(png.size(), 8u) << p;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
-}
-
-// One line "slvs: error: ..." containing `what`.
-void expect_error_line(const RunResult& r, const std::string& what) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  const auto err = lines(r.err);
-  ASSERT_EQ(err.size(), 1u) << r.err;
-  EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-  EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
-}
+class CliTest : public CliFixture {};
 
 // ---------------------------------------------------------------------------------------------
 
@@ -77,8 +48,7 @@ TEST_F(CliTest, DemoWritesAllOutputs) {
   const RunResult r = slvs("demo --out D");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
-  for (const char* file : {"trajectory.csv", "summary.json", "plot.png", "scenario.toml"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "D" / file)) << file;
+  expect_files("D", {"trajectory.csv", "summary.json", "plot.png", "scenario.toml"});
   expect_png(dir_ / "D" / "plot.png");
   EXPECT_NE(r.out.find("converged"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("D/"), std::string::npos) << r.out;
@@ -119,8 +89,7 @@ TEST_F(CliTest, SimulateDiscreteCsv) {
   const RunResult r = slvs("simulate --scenario " + sh_quote(kDefaultScenario) +
                            " --set 'simulation.mode=\"discrete\"' --out sim");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"trajectory.csv", "summary.json", "scenario.toml"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "sim" / file)) << file;
+  expect_files("sim", {"trajectory.csv", "summary.json", "scenario.toml"});
   EXPECT_FALSE(fs::exists(dir_ / "sim" / "plot.png"));
   const json summary = read_json("sim/summary.json");
   EXPECT_EQ(summary["mode"], "discrete");
@@ -239,42 +208,27 @@ struct BadCase {
   bool with_out = true;
 };
 
-const char* kParallelLaser = R"(name = "parallel"
-[sensor]
-layout = "explicit"
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [-0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, -0.1, 0.0]
-direction = [1.0, 0.0, 0.0]
-[task]
-features = "points"
-)";
+// An explicit sensor of four lasers: three along the optical axis from (0.1, 0, 0), (0, 0.1, 0)
+// and (-0.1, 0, 0), the fourth from `origin` along `direction` (TOML arrays' contents).
+std::string four_lasers_toml(const std::string& origin, const std::string& direction) {
+  std::string toml = "[sensor]\nlayout = \"explicit\"\n";
+  const auto laser = [&](const std::string& o, const std::string& d) {
+    toml += "[[sensor.laser]]\norigin = [" + o + "]\ndirection = [" + d + "]\n";
+  };
+  for (const char* o : {"0.1, 0.0, 0.0", "0.0, 0.1, 0.0", "-0.1, 0.0, 0.0"})
+    laser(o, "0.0, 0.0, 1.0");
+  laser(origin, direction);
+  return toml;
+}
+
+// The fourth laser is parallel to the plane.
+const std::string kParallelLaser = "name = \"parallel\"\n" +
+                                   four_lasers_toml("0.0, -0.1, 0.0", "1.0, 0.0, 0.0") +
+                                   "[task]\nfeatures = \"points\"\n";
 
 // The camera inside a sphere; the fourth laser points backwards and hits the wall behind it.
-const char* kBehindCamera = R"(name = "behind"
-[sensor]
-layout = "explicit"
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [-0.1, 0.0, 0.0]
-direction = [0.0, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, -0.1, -0.1]
-direction = [0.0, 0.0, -1.0]
-[surface]
+const std::string kBehindCamera =
+    "name = \"behind\"\n" + four_lasers_toml("0.0, -0.1, -0.1", "0.0, 0.0, -1.0") + R"([surface]
 type = "sphere"
 center = [0.0, 0.0, 0.0]
 radius = 2.0

@@ -247,32 +247,14 @@ TEST(RunPoints, RowsInIndexOrderWhateverTheThreads) {
 
 using namespace slvs::testing;
 
-class SweepCli : public CliFixture {
- protected:
-  // Everything in dir_ except the named entries.
-  std::vector<std::string> entries_except(const std::set<std::string>& keep) const {
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(dir_))
-      if (!keep.count(e.path().filename().string())) found.push_back(e.path().filename().string());
-    return found;
-  }
-
-  json read_json(const fs::path& p) const { return json::parse(read_text(dir_ / p)); }
-};
-
-void expect_png(const fs::path& p) {
-  const std::string png = read_text(p);
-  ASSERT_GE(png.size(), 8u) << p;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << p;
-}
+class SweepCli : public CliFixture {};
 
 const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
 
 TEST_F(SweepCli, OneParameterOutputs) {
   const RunResult r = slvs("sweep " + kScenarioArg + " --param controller.gain=0.5:2:4 --out S");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* file : {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"})
-    EXPECT_TRUE(fs::is_regular_file(dir_ / "S" / file)) << file;
+  expect_files("S", {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"});
   expect_png(dir_ / "S" / "sweep.png");
   const auto rows = lines(read_text(dir_ / "S" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
@@ -300,7 +282,7 @@ TEST_F(SweepCli, OneParameterOutputs) {
   EXPECT_EQ(summary["timing"]["processes"], 1);
   EXPECT_NE(r.out.find("4 points"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("sweep: 4 points in"), std::string::npos) << r.err;  // progress summary
-  EXPECT_EQ(entries_except({"S"}), std::vector<std::string>{});  // no journal, no staging
+  EXPECT_EQ(entries({"S"}), std::vector<std::string>{});  // no journal, no staging
 }
 
 TEST_F(SweepCli, HeatMapsCurvesAndMonteCarloPlots) {
@@ -332,23 +314,28 @@ TEST_F(SweepCli, ByteIdenticalForAnyThreadCount) {
       "sweep " + kScenarioArg +
       " --param controller.gain=0.6:1.8:4 --param 'errors.sensor_rotation_deg[1]=-0.5:0.5:3'"
       " --no-plot --quiet";
-  ASSERT_EQ(slvs(grid + " --threads 1 --out G1").exit_code, 0);
-  ASSERT_EQ(slvs(grid + " --threads 2 --out G2").exit_code, 0);
-  ASSERT_EQ(slvs(grid + " --threads 3 --out G3").exit_code, 0);
-  const std::string g1 = read_text(dir_ / "G1" / "sweep.csv");
+  // Runs `args --out out`, which must succeed.
+  const auto run_to = [&](const std::string& args, const std::string& out) {
+    ASSERT_EQ(slvs(args + " --out " + out).exit_code, 0) << args;
+  };
+  const auto csv = [&](const std::string& out) { return read_text(dir_ / out / "sweep.csv"); };
+  for (int threads : {1, 2, 3})
+    ASSERT_NO_FATAL_FAILURE(
+        run_to(grid + " --threads " + std::to_string(threads), "G" + std::to_string(threads)));
+  const std::string g1 = csv("G1");
   EXPECT_EQ(lines(g1).size(), 13u);
-  EXPECT_EQ(g1, read_text(dir_ / "G2" / "sweep.csv"));
-  EXPECT_EQ(g1, read_text(dir_ / "G3" / "sweep.csv"));
+  EXPECT_EQ(g1, csv("G2"));
+  EXPECT_EQ(g1, csv("G3"));
 
   const std::string mc = "sweep " + kScenarioArg +
                          " --param controller.gain=0.6:1.8 --param errors.u0_offset=-8:8"
                          " --samples 8 --no-plot --quiet";
-  ASSERT_EQ(slvs(mc + " --seed 11 --threads 1 --out M1").exit_code, 0);
-  ASSERT_EQ(slvs(mc + " --seed 11 --threads 2 --out M2").exit_code, 0);
-  ASSERT_EQ(slvs(mc + " --seed 12 --threads 2 --out M3").exit_code, 0);
-  const std::string m1 = read_text(dir_ / "M1" / "sweep.csv");
-  EXPECT_EQ(m1, read_text(dir_ / "M2" / "sweep.csv"));
-  EXPECT_NE(m1, read_text(dir_ / "M3" / "sweep.csv"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 11 --threads 1", "M1"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 11 --threads 2", "M2"));
+  ASSERT_NO_FATAL_FAILURE(run_to(mc + " --seed 12 --threads 2", "M3"));
+  const std::string m1 = csv("M1");
+  EXPECT_EQ(m1, csv("M2"));
+  EXPECT_NE(m1, csv("M3"));
   // The drawn values are those of monte_carlo_values.
   const std::vector<ParamRange> boxes{{"controller.gain", 0.6, 1.8, 0},
                                       {"errors.u0_offset", -8, 8, 0}};
@@ -377,16 +364,7 @@ TEST_F(SweepCli, BadInputFailsCleanly) {
       {"--param controller.gain=0:1:2 --threads 0", "--threads"},
       {"--param controller.gain=0:1:2 --set controller.gain=-1", "controller.gain: must be > 0"},
   };
-  for (const auto& [args, what] : cases) {
-    const RunResult r = slvs("sweep " + kScenarioArg + " " + args + " --out X");
-    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
-    const auto err = lines(r.err);
-    ASSERT_EQ(err.size(), 1u) << args << ": " << r.err;
-    EXPECT_EQ(err[0].rfind("slvs: error: ", 0), 0u) << err[0];
-    EXPECT_NE(err[0].find(what), std::string::npos) << "expected '" << what << "' in: " << err[0];
-    EXPECT_TRUE(r.out.empty()) << r.out;
-    EXPECT_EQ(entries_except({}), std::vector<std::string>{}) << args;  // no X, no X.partial
-  }
+  expect_each_fails_cleanly("sweep " + kScenarioArg, cases);
   const RunResult r = slvs("sweep --param controller.gain=0:1:2 --out X");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;

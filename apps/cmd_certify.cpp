@@ -41,27 +41,34 @@ struct CertifyCli {
   ScenarioInput input;
   std::vector<std::string> params;
   std::string lyapunov = "quadratic";
-  double budget = 60.0;
-  long max_boxes = 0;
   double level = 0.0;
-  int threads = 0;
   OutputOption out;
   int slice_points = 15;
-  bool improve = false;
   bool no_plot = false;
   bool quiet = false;
   CLI::Option* level_option = nullptr;
-  CLI::Option* budget_option = nullptr;
+  // --improve, --budget, --max-boxes, --threads bound here (checked by check_certify_options);
+  // threads default to 0, all cores.
+  ServoCertifyOptions options = [] {
+    ServoCertifyOptions o;
+    o.certify.threads = 0;
+    return o;
+  }();
 };
 
-// The budget options shared by certify and certify-field: --max-boxes (work, reproducible) or
-// --budget (seconds).
-void apply_budget(double budget, long max_boxes, CertifyOptions& o) {
-  if (!(budget > 0.0) || !std::isfinite(budget))
-    throw AnalysisError("--budget: must be a positive number of seconds");
-  if (max_boxes < 0) throw AnalysisError("--max-boxes: must be > 0");
-  o.budget_seconds = budget;
-  o.work_budget = max_boxes;
+// --budget SECONDS and --max-boxes N (exclusive), bound into `o`: the budget options of certify
+// and certify-field.
+void add_budget_options(CLI::App& command, CertifyOptions& o) {
+  CLI::Option* budget =
+      command.add_option("--budget", o.budget_seconds, "Time budget in seconds (default 60)")
+          ->type_name("SECONDS");
+  command
+      .add_option("--max-boxes", o.work_budget,
+                  "Work budget: boxes evaluated in all (instead of --budget); the certificate "
+                  "then depends only on the inputs")
+      ->type_name("N")
+      ->check(CLI::Range(1L, 1000000000000L))
+      ->excludes(budget);
 }
 
 std::string budget_text(const CertifyOptions& o) {
@@ -122,36 +129,21 @@ std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
 
 int run(const CertifyCli& cli) {
   const Scenario base = cli.input.load();
-  if (cli.params.empty()) throw AnalysisError("--param: at least one KEY=LO:HI is required");
-  std::vector<ServoParameterRange> ranges;
-  for (const std::string& text : cli.params) {
-    const ParamRange r = parse_param_range(text, "--param", false);
-    if (r.count != 0) throw AnalysisError("--param '" + text + "': expected KEY=LO:HI (no :N)");
-    const auto key = servo_parameter_from_key(r.key);
-    if (!key)
-      throw AnalysisError("--param '" + text + "': unknown key '" + r.key +
-                          "' (expected errors.fx_scale, errors.fy_scale, errors.u0_offset, "
-                          "errors.v0_offset or controller.gain)");
-    ranges.push_back({*key, r.lo, r.hi});
-  }
-  if (cli.lyapunov != "quadratic" && cli.lyapunov != "error")
+  const std::vector<ServoParameterRange> ranges = parse_servo_parameter_ranges(cli.params);
+  ServoCertifyOptions options = cli.options;
+  const std::optional<CandidateKind> kind = value_named(kCandidateKindNames, cli.lyapunov);
+  if (!kind)
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
-  if (cli.level_option->count() > 0 && !(cli.level > 0.0))
-    throw AnalysisError("--level: must be > 0");
+  options.kind = *kind;
+  if (cli.level_option->count() > 0) options.certify.level = cli.level;
+  check_certify_options(options.certify);
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
   CommandOutputs::probe(out, "certify");
 
-  ServoCertifyOptions options;
-  options.kind = cli.lyapunov == "error" ? CandidateKind::kError : CandidateKind::kQuadratic;
-  options.improve = cli.improve;
-  apply_budget(cli.budget, cli.max_boxes, options.certify);
-  if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
-  options.certify.threads = cli.threads;
   if (!cli.quiet)
     options.certify.progress = [](const std::string& line) {
       std::cerr << "certify: " << line << "\n";
     };
-  if (cli.level_option->count() > 0) options.certify.level = cli.level;
   if (!cli.quiet)
     std::cerr << "certify: falsification, then branch and bound (budget "
               << budget_text(options.certify) << ")\n";
@@ -234,24 +226,16 @@ const Command<CertifyCli> kCertify(
       sub->add_option("--lyapunov", cli->lyapunov,
                       "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
           ->type_name("quadratic|error");
-      cli->budget_option =
-          sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
-              ->type_name("SECONDS");
-      sub->add_option("--max-boxes", cli->max_boxes,
-                      "Work budget: boxes evaluated in all (instead of --budget); the certificate "
-                      "then depends only on the inputs")
-          ->type_name("N")
-          ->check(CLI::Range(1L, 1000000000000L))
-          ->excludes(cli->budget_option);
+      add_budget_options(*sub, cli->options.certify);
       cli->level_option =
           sub->add_option("--level", cli->level,
                           "Certify this level c (refused if anything fails) instead of the largest")
               ->type_name("C");
-      sub->add_option("--threads", cli->threads,
+      sub->add_option("--threads", cli->options.certify.threads,
                       "Threads of the branch and bound (default 0: all cores; the result does not "
                       "depend on it)")
           ->type_name("T");
-      sub->add_flag("--improve", cli->improve, "Improve the quadratic P by NLopt first");
+      sub->add_flag("--improve", cli->options.improve, "Improve the quadratic P by NLopt first");
       sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
           ->type_name("N")
           ->check(CLI::Range(2, 200));
@@ -267,15 +251,20 @@ const Command<CertifyCli> kCertify(
 // certified like the servo; writes DIR/certificate.json and run.json.
 struct FieldCli {
   std::string file;
-  double budget = 60.0;
-  long max_boxes = 0;
   double level = 0.0;
   double eps = 0.0;
-  int threads = 0;
   OutputOption out;
   bool quiet = false;
   CLI::Option* level_option = nullptr;
   CLI::Option* eps_option = nullptr;
+  // --budget, --max-boxes, --threads bound here; threads default to 0 (all cores), and the
+  // level starts 0.1 % below the falsification bound.
+  CertifyOptions options = [] {
+    CertifyOptions o;
+    o.threads = 0;
+    o.level_margin = 1e-3;
+    return o;
+  }();
 };
 
 int run_field(const FieldCli& cli) {
@@ -285,56 +274,22 @@ int run_field(const FieldCli& cli) {
   } catch (const nlohmann::json::parse_error& e) {
     throw AnalysisError(cli.file + ": not JSON: " + e.what());
   }
-  PolynomialField field;
-  Eigen::MatrixXd P;
-  Eigen::VectorXd center, lo, hi;
+  PolynomialFieldSpec input;
   try {
-    if (!spec.is_object() || !spec.contains("system")) throw std::runtime_error("system: missing");
-    field = polynomial_field_from_json(spec["system"]);
-    const int n = field.states;
-    auto vector = [&](const nlohmann::json& j, const std::string& name) {
-      if (!j.is_array() || int(j.size()) != n)
-        throw std::runtime_error(name + ": expected " + std::to_string(n) + " numbers");
-      Eigen::VectorXd v(n);
-      for (int i = 0; i < n; ++i) {
-        if (!j[i].is_number() || !std::isfinite(j[i].get<double>()))
-          throw std::runtime_error(name + ": expected finite numbers");
-        v(i) = j[i].get<double>();
-      }
-      return v;
-    };
-    const nlohmann::json& cand = spec.value("candidate", nlohmann::json::object());
-    const nlohmann::json& rows = cand.value("P", nlohmann::json::array());
-    if (!rows.is_array() || int(rows.size()) != n)
-      throw std::runtime_error("candidate.P: expected " + std::to_string(n) + " rows");
-    P.resize(n, n);
-    for (int i = 0; i < n; ++i) P.row(i) = vector(rows[i], "candidate.P").transpose();
-    center = vector(cand.value("center", nlohmann::json()), "candidate.center");
-    const nlohmann::json& search = spec.value("search", nlohmann::json::object());
-    lo = vector(search.value("lower", nlohmann::json()), "search.lower");
-    hi = vector(search.value("upper", nlohmann::json()), "search.upper");
-    if (!(lo.array() < hi.array()).all()) throw std::runtime_error("search: lower not below upper");
+    input = polynomial_field_spec_from_json(spec);
   } catch (const std::runtime_error& e) {
     throw AnalysisError(cli.file + ": " + e.what());
   }
-  CertifyOptions o;
-  apply_budget(cli.budget, cli.max_boxes, o);
-  if (cli.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
-  o.threads = cli.threads;
-  o.level_margin = 1e-3;
-  if (cli.level_option->count() > 0) {
-    if (!(cli.level > 0.0)) throw AnalysisError("--level: must be > 0");
-    o.level = cli.level;
-  }
-  if (cli.eps_option->count() > 0) {
-    if (!(cli.eps > 0.0)) throw AnalysisError("--eps: must be > 0");
-    o.eps = cli.eps;
-  }
+  CertifyOptions o = cli.options;
+  if (cli.level_option->count() > 0) o.level = cli.level;
+  if (cli.eps_option->count() > 0) o.eps = cli.eps;
+  check_certify_options(o);
   if (!cli.quiet)
     o.progress = [](const std::string& line) { std::cerr << "certify-field: " << line << "\n"; };
   const std::string out = cli.out.or_default("results/field-certify");
   CommandOutputs::probe(out, "certify-field");
-  const PolynomialCertificate cert = certify_polynomial(field, Box(lo, hi), P, center, o);
+  const PolynomialCertificate cert =
+      certify_polynomial(input.field, Box(input.lower, input.upper), input.P, input.center, o);
   CommandOutputs outputs(out, "certify-field");
   outputs.write("certificate.json", polynomial_certificate_json(cert));
   outputs.write("run.json", run_json(cert.result, cert.seconds));
@@ -356,16 +311,12 @@ const Command<FieldCli> kCertifyField(
       sub->add_option("--field", cli->file, "Field, candidate and search box (JSON)")
           ->type_name("FILE")
           ->required();
-      auto* budget = sub->add_option("--budget", cli->budget, "Time budget in seconds (default 60)")
-                         ->type_name("SECONDS");
-      sub->add_option("--max-boxes", cli->max_boxes, "Work budget: boxes evaluated in all")
-          ->type_name("N")
-          ->check(CLI::Range(1L, 1000000000000L))
-          ->excludes(budget);
+      add_budget_options(*sub, cli->options);
       cli->level_option =
           sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
       cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
-      sub->add_option("--threads", cli->threads, "Threads (default 0: all cores)")->type_name("T");
+      sub->add_option("--threads", cli->options.threads, "Threads (default 0: all cores)")
+          ->type_name("T");
       add_out_option(*sub, cli->out, "results/field-certify");
       add_quiet_flag(*sub, cli->quiet);
     },

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <slvs/model/enum_names.hpp>
 
 #include <slvs/model/camera.hpp>
 #include <slvs/model/laser.hpp>
@@ -22,20 +23,15 @@ enum class SpotStatus {
   kOutsideImage
 };
 
+inline constexpr EnumName<SpotStatus> kSpotStatusNames[] = {
+    {SpotStatus::kVisible, "visible"},
+    {SpotStatus::kMissesSurface, "misses_surface"},
+    {SpotStatus::kParallelToSurface, "parallel_to_surface"},
+    {SpotStatus::kBehindCamera, "behind_camera"},
+    {SpotStatus::kOutsideImage, "outside_image"}};
+
 inline const char* to_string(SpotStatus status) {
-  switch (status) {
-    case SpotStatus::kVisible:
-      return "visible";
-    case SpotStatus::kMissesSurface:
-      return "misses_surface";
-    case SpotStatus::kParallelToSurface:
-      return "parallel_to_surface";
-    case SpotStatus::kBehindCamera:
-      return "behind_camera";
-    case SpotStatus::kOutsideImage:
-      return "outside_image";
-  }
-  return "unknown";
+  return name_in(kSpotStatusNames, status);
 }
 
 template <class S>
@@ -47,6 +43,10 @@ struct Spot {
   Vec2<S> x = Vec2<S>::Zero();        // normalised image point (X/Z, Y/Z)
   Vec2<S> pixel = Vec2<S>::Zero();    // pixel through the given camera
 };
+
+// The grazing limit of a spot: where |n . u| (unit surface normal, laser direction) drops
+// below it, the simulator declares the spot lost and the certifier's validity margin ends.
+inline constexpr double kGrazingIncidence = 1e-6;
 
 // Casts one laser on the surface (camera frame) and images the spot with `camera`.
 // Status order: misses/parallel, then behind camera (Z <= 0), then outside the image.

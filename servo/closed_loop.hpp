@@ -44,14 +44,7 @@ ControlOutput<S> control_output(const ServoSystem& sys, const VecX<S>& s,
       out.L_hat = S(0.5) * (L_current + L_star);
       break;
   }
-  out.gain = S(c.gain);
-  if (c.gain_at_zero > 0 && c.gain_at_zero > c.gain) {
-    const double span = c.gain_at_zero - c.gain;
-    out.gain =
-        S(span) * exp(-S(c.gain_slope_at_zero / span) * sqrt(out.e.squaredNorm())) + S(c.gain);
-  } else if (c.gain_at_zero > 0) {
-    out.gain = S(c.gain_at_zero);
-  }
+  out.gain = gain_schedule(c).at<S>(out.e);
   Vec6<S> v = control_screw<S>(out.L_hat, out.e, sys.plane_dof_only, out.gain);
   S scale(1);
   const S vn = sqrt(v.template head<3>().squaredNorm()),

@@ -178,7 +178,7 @@ Evaluation laser_truth(const ServoSystem& sys, const Surface<double>& surface_c,
     if (sp.status == SpotStatus::kVisible || sp.status == SpotStatus::kOutsideImage ||
         sp.status == SpotStatus::kBehindCamera) {
       const double incidence = std::abs(sp.normal.dot(sys.true_sensor[k].direction));
-      double mk = std::min(1000.0 * sp.P.z(), 1000.0 * (incidence - 1e-6));
+      double mk = std::min(1000.0 * sp.P.z(), 1000.0 * (incidence - kGrazingIncidence));
       if (sp.status != SpotStatus::kBehindCamera)
         mk = std::min(mk, sys.true_camera.border_margin(sp.pixel));
       if (mk < ev.validity_margin) ev.validity_margin = mk, ev.margin_index = int(k);

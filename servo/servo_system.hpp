@@ -10,6 +10,7 @@
 #include <string>
 
 #include <slvs/model/control_law.hpp>
+#include <slvs/model/gain_schedule.hpp>
 #include <slvs/model/interaction.hpp>
 #include <slvs/scenario/scenario.hpp>
 
@@ -50,6 +51,11 @@ struct ServoSystem {
 
 // Validates the scenario's combination of choices and precomputes s*, L*. Throws ServoError.
 ServoSystem build_servo_system(const Scenario& scenario);
+
+// The controller's gain schedule (model/gain_schedule.hpp) of a scenario's [controller].
+inline GainSchedule gain_schedule(const ControllerConfig& c) {
+  return {c.gain, c.gain_at_zero, c.gain_slope_at_zero};
+}
 
 // Everything the loop needs at one configuration.
 struct Evaluation {

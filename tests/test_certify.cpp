@@ -6,7 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
 
+#include <slvs/parallel/analysis_error.hpp>
 #include <slvs/verify/certify.hpp>
 
 namespace slvs {
@@ -62,6 +66,33 @@ CertifyOptions known_answer_options(long work_budget) {
   opt.work_budget = work_budget;
   opt.level_margin = 1e-3;
   return opt;
+}
+
+// The options a user sets are checked by the library, before any work, with the option named.
+TEST(CertifyOptions, BadValuesAreRefusedBeforeAnyWork) {
+  const double nan = std::nan("");
+  const std::vector<std::pair<std::function<void(CertifyOptions&)>, std::string>> cases = {
+      {[](CertifyOptions& o) { o.budget_seconds = 0; }, "--budget: must be a positive number"},
+      {[&](CertifyOptions& o) { o.budget_seconds = nan; }, "--budget: must be a positive number"},
+      {[](CertifyOptions& o) { o.work_budget = -1; }, "--max-boxes: must be > 0"},
+      {[](CertifyOptions& o) { o.threads = -2; }, "--threads: must be >= 0"},
+      {[](CertifyOptions& o) { o.level = 0.0; }, "--level: must be > 0"},
+      {[&](CertifyOptions& o) { o.level = nan; }, "--level: must be > 0"},
+      {[](CertifyOptions& o) { o.eps = -1e-3; }, "--eps: must be > 0"},
+  };
+  EXPECT_NO_THROW(check_certify_options(known_answer_options(100)));
+  for (const auto& [spoil, message] : cases) {
+    CertifyOptions o = known_answer_options(100);
+    spoil(o);
+    try {
+      check_certify_options(o);
+      ADD_FAILURE() << "accepted: " << message;
+    } catch (const AnalysisError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    const auto problem = problem_without_parameters(Cubic{}, interval_box({{-2.0, 2.0}}));
+    EXPECT_THROW((void)certify(*problem, o), AnalysisError) << message;
+  }
 }
 
 TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {

@@ -1,5 +1,6 @@
 // Boxes, leaf verdicts and partition trees of the certifier (certify.hpp). Compiled with
 // -frounding-math.
+#include <slvs/model/enum_names.hpp>
 #include <slvs/verify/certify.hpp>
 
 #include <algorithm>
@@ -55,25 +56,17 @@ Box Box::tail(int m) const {
   return Box(lo.tail(m), hi.tail(m));
 }
 
+constexpr EnumName<BoxVerdict> kBoxVerdictNames[] = {{BoxVerdict::kOutside, "outside"},
+                                                     {BoxVerdict::kInner, "inner"},
+                                                     {BoxVerdict::kDecrease, "decrease"},
+                                                     {BoxVerdict::kLocal, "local"}};
+
 const char* to_string(BoxVerdict v) {
-  switch (v) {
-    case BoxVerdict::kOutside:
-      return "outside";
-    case BoxVerdict::kInner:
-      return "inner";
-    case BoxVerdict::kDecrease:
-      return "decrease";
-    case BoxVerdict::kLocal:
-      return "local";
-  }
-  return "?";
+  return name_in(kBoxVerdictNames, v);
 }
 
 std::optional<BoxVerdict> box_verdict_from_string(const std::string& name) {
-  for (BoxVerdict v :
-       {BoxVerdict::kOutside, BoxVerdict::kInner, BoxVerdict::kDecrease, BoxVerdict::kLocal})
-    if (name == to_string(v)) return v;
-  return std::nullopt;
+  return value_named(kBoxVerdictNames, name);
 }
 
 std::vector<PartitionTree::Leaf> PartitionTree::leaves() const {

@@ -2,6 +2,8 @@
 // (certify_search.hpp holds their machinery). Compiled with -frounding-math.
 #include <slvs/verify/certify.hpp>
 
+#include <slvs/parallel/analysis_error.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -674,7 +676,19 @@ CertifyResult CertifyRun::run() {
 
 }  // namespace
 
+void check_certify_options(const CertifyOptions& o) {
+  if (!(o.budget_seconds > 0.0) || !std::isfinite(o.budget_seconds))
+    throw AnalysisError("--budget: must be a positive number of seconds");
+  if (o.work_budget < 0) throw AnalysisError("--max-boxes: must be > 0");
+  if (o.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
+  if (o.level && (!(*o.level > 0.0) || !std::isfinite(*o.level)))
+    throw AnalysisError("--level: must be > 0");
+  if (o.eps && (!(*o.eps > 0.0) || !std::isfinite(*o.eps)))
+    throw AnalysisError("--eps: must be > 0");
+}
+
 CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) {
+  check_certify_options(opt);
   return CertifyRun(problem, opt).run();
 }
 

@@ -247,6 +247,11 @@ struct CertifyResult {
   CertifyStats stats;
 };
 
+// Checks the options a user sets: budget_seconds positive and finite (--budget), work_budget >= 0
+// (--max-boxes), threads >= 0 (--threads), level and eps, when set, positive and finite (--level,
+// --eps). Throws AnalysisError naming the command-line option. certify() calls it first.
+void check_certify_options(const CertifyOptions& options);
+
 CertifyResult certify(CertificationProblem& problem, const CertifyOptions& options = {});
 
 // ---- helpers shared by problems ----------------------------------------------------------------

@@ -12,6 +12,7 @@
 #include <random>
 
 #include <slvs/analysis/equilibrium.hpp>
+#include <slvs/parallel/analysis_error.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/verify/certify_json.hpp>
 #include <slvs/verify/lyapunov.hpp>
@@ -36,7 +37,24 @@ Box with_states_at_midpoint(const Box& z) {
 }  // namespace
 
 const char* to_string(CandidateKind kind) {
-  return kind == CandidateKind::kQuadratic ? "quadratic" : "error";
+  return name_in(kCandidateKindNames, kind);
+}
+
+std::vector<ServoParameterRange> parse_servo_parameter_ranges(
+    const std::vector<std::string>& texts) {
+  if (texts.empty()) throw AnalysisError("--param: at least one KEY=LO:HI is required");
+  std::vector<ServoParameterRange> ranges;
+  for (const std::string& text : texts) {
+    const ParamRange r = parse_param_range(text, "--param", false);
+    if (r.count != 0) throw AnalysisError("--param '" + text + "': expected KEY=LO:HI (no :N)");
+    const auto key = servo_parameter_from_key(r.key);
+    if (!key)
+      throw AnalysisError("--param '" + text + "': unknown key '" + r.key +
+                          "' (expected errors.fx_scale, errors.fy_scale, errors.u0_offset, "
+                          "errors.v0_offset or controller.gain)");
+    ranges.push_back({*key, r.lo, r.hi});
+  }
+  return ranges;
 }
 
 // ---- the problem -----------------------------------------------------------------------------

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <slvs/model/enum_names.hpp>
+#include <slvs/parallel/param_range.hpp>
 #include <slvs/verify/certify.hpp>
 #include <slvs/verify/interval_servo.hpp>
 
@@ -24,6 +26,8 @@ namespace slvs::inline verify {
 
 enum class CandidateKind { kQuadratic, kError };
 const char* to_string(CandidateKind kind);
+inline constexpr EnumName<CandidateKind> kCandidateKindNames[] = {
+    {CandidateKind::kQuadratic, "quadratic"}, {CandidateKind::kError, "error"}};
 
 struct ServoCandidate {
   CandidateKind kind = CandidateKind::kQuadratic;
@@ -35,6 +39,11 @@ struct ServoParameterRange {
   ServoParameter parameter;
   double lower = 0.0, upper = 0.0;
 };
+
+// The parameter box of `slvs certify --param KEY=LO:HI ...`: at least one range, each KEY a
+// servo parameter (servo_parameter_from_key), no :N. Throws AnalysisError naming the text.
+std::vector<ServoParameterRange> parse_servo_parameter_ranges(
+    const std::vector<std::string>& texts);
 
 class ServoCertificationProblem : public CertificationProblem {
  public:

@@ -9,6 +9,7 @@
 //   T = TaylorModel2<5>                          (second-order models in p: the p-only stage,
 //                                                 converted to TaylorModel<8> for the rest).
 // Symbols and derivative slots: 0..2 the state, 3..3+m-1 the parameters.
+#include <slvs/model/enum_names.hpp>
 #include <slvs/verify/interval_servo.hpp>
 
 #include <unsupported/Eigen/AutoDiff>
@@ -123,7 +124,7 @@ double nominal_slot(const Scenario& s, int slot) {
     case 3:
       return s.errors.v0_offset;
     default:
-      return s.controller.gain_at_zero > 0 ? s.controller.gain_at_zero : s.controller.gain;
+      return gain_schedule(s.controller).at_zero();
   }
 }
 
@@ -131,29 +132,24 @@ double nominal_slot(const Scenario& s, int slot) {
 
 // ---- public ---------------------------------------------------------------------------------
 
-std::optional<ServoParameter> servo_parameter_from_key(std::string_view key) {
-  if (key == "errors.fx_scale" || key == "fx_scale") return ServoParameter::kFxScale;
-  if (key == "errors.fy_scale" || key == "fy_scale") return ServoParameter::kFyScale;
-  if (key == "errors.u0_offset" || key == "u0_offset") return ServoParameter::kU0Offset;
-  if (key == "errors.v0_offset" || key == "v0_offset") return ServoParameter::kV0Offset;
-  if (key == "controller.gain" || key == "gain") return ServoParameter::kGain;
-  return std::nullopt;
-}
+constexpr EnumName<ServoParameter> kServoParameterKeys[] = {
+    {ServoParameter::kFxScale, "errors.fx_scale"},
+    {ServoParameter::kFyScale, "errors.fy_scale"},
+    {ServoParameter::kU0Offset, "errors.u0_offset"},
+    {ServoParameter::kV0Offset, "errors.v0_offset"},
+    {ServoParameter::kGain, "controller.gain"}};
 
 const char* servo_parameter_key(ServoParameter p) {
-  switch (p) {
-    case ServoParameter::kFxScale:
-      return "errors.fx_scale";
-    case ServoParameter::kFyScale:
-      return "errors.fy_scale";
-    case ServoParameter::kU0Offset:
-      return "errors.u0_offset";
-    case ServoParameter::kV0Offset:
-      return "errors.v0_offset";
-    case ServoParameter::kGain:
-      return "controller.gain";
+  return name_in(kServoParameterKeys, p);
+}
+
+// The full key, or its part after the table name ("fx_scale").
+std::optional<ServoParameter> servo_parameter_from_key(std::string_view key) {
+  for (const EnumName<ServoParameter>& entry : kServoParameterKeys) {
+    const std::string_view full(entry.name);
+    if (key == full || key == full.substr(full.find('.') + 1)) return entry.value;
   }
-  return "?";
+  return std::nullopt;
 }
 
 Interval rigorous_atan(const Interval& x) {

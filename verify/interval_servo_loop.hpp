@@ -131,8 +131,6 @@ struct Margins {
   }
 };
 
-constexpr double kIncidence = 1e-6;  // the simulator's grazing threshold on |n . u|
-
 template <class T>
 ImagePoints<T> measure(const Constants& c, const Vec3<T>& x, const LoopParams<T>& p,
                        Margins<T>* margins) {
@@ -157,7 +155,7 @@ ImagePoints<T> measure(const Constants& c, const Vec3<T>& x, const LoopParams<T>
       const T V = T(c.v0) + p.dv + (p.sy * c.fy) * yn;
       T ms[7] = {mu, Z, U, T(c.width) - U, V, T(c.height) - V,
                  // |n . u| = |den| / sqrt(1 + a^2 + b^2) > 1e-6 (relative safety 1e-6).
-                 sq(den) - norm2 * (kIncidence * kIncidence * (1.0 + 1e-6))};
+                 sq(den) - norm2 * (kGrazingIncidence * kGrazingIncidence * (1.0 + 1e-6))};
       const double scale[7] = {1e3, 1e3, 1.0, 1.0, 1.0, 1.0, 1e3};
       for (int i = 0; i < 7; ++i) {
         margins->add(ms[i], scale[i]);

@@ -1,5 +1,7 @@
 #include <slvs/verify/polynomial_field.hpp>
 
+#include <cmath>
+
 #include <stdexcept>
 #include <string>
 
@@ -67,6 +69,37 @@ PolynomialField polynomial_field_from_json(const nlohmann::json& system) {
     f.components.push_back(std::move(comp));
   }
   return f;
+}
+
+PolynomialFieldSpec polynomial_field_spec_from_json(const nlohmann::json& spec) {
+  PolynomialFieldSpec out;
+  if (!spec.is_object() || !spec.contains("system")) throw std::runtime_error("system: missing");
+  out.field = polynomial_field_from_json(spec["system"]);
+  const int n = out.field.states;
+  auto vector = [&](const nlohmann::json& j, const std::string& name) {
+    if (!j.is_array() || int(j.size()) != n)
+      throw std::runtime_error(name + ": expected " + std::to_string(n) + " numbers");
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) {
+      if (!j[i].is_number() || !std::isfinite(j[i].get<double>()))
+        throw std::runtime_error(name + ": expected finite numbers");
+      v(i) = j[i].get<double>();
+    }
+    return v;
+  };
+  const nlohmann::json& cand = spec.value("candidate", nlohmann::json::object());
+  const nlohmann::json& rows = cand.value("P", nlohmann::json::array());
+  if (!rows.is_array() || int(rows.size()) != n)
+    throw std::runtime_error("candidate.P: expected " + std::to_string(n) + " rows");
+  out.P.resize(n, n);
+  for (int i = 0; i < n; ++i) out.P.row(i) = vector(rows[i], "candidate.P").transpose();
+  out.center = vector(cand.value("center", nlohmann::json()), "candidate.center");
+  const nlohmann::json& search = spec.value("search", nlohmann::json::object());
+  out.lower = vector(search.value("lower", nlohmann::json()), "search.lower");
+  out.upper = vector(search.value("upper", nlohmann::json()), "search.upper");
+  if (!(out.lower.array() < out.upper.array()).all())
+    throw std::runtime_error("search: lower not below upper");
+  return out;
 }
 
 }  // namespace slvs::inline verify

@@ -46,6 +46,18 @@ PolynomialField cubic_field();
 // with V = x^2 + y^2 the largest level with dV/dt < 0 on {0 < V <= c} is about 2.66673^2.
 PolynomialField parrilo_field();
 
+// The input of `slvs certify-field` (docs/certify.md section 6):
+//   {"system": {"kind": "polynomial", ...}, "candidate": {"P": [[...]], "center": [...]},
+//    "search": {"lower": [...], "upper": [...]}}
+// the field, the candidate V = (x - center)' P (x - center) and the search box, with n-vectors
+// and an n x n P of finite numbers and lower < upper. Throws std::runtime_error naming the field.
+struct PolynomialFieldSpec {
+  PolynomialField field;
+  Eigen::MatrixXd P;
+  Eigen::VectorXd center, lower, upper;
+};
+PolynomialFieldSpec polynomial_field_spec_from_json(const nlohmann::json& spec);
+
 // {"kind": "polynomial", "states": n, "field": [[{"coefficient": a, "exponents": [..]}, ..], ..]}.
 nlohmann::ordered_json polynomial_field_json(const PolynomialField& field);
 // Throws std::runtime_error naming the field ("system.field[1][0].exponents: ...").

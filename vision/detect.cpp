@@ -1,3 +1,4 @@
+#include <slvs/model/enum_names.hpp>
 #include <slvs/vision/detect.hpp>
 
 #include <Eigen/Cholesky>
@@ -29,38 +30,24 @@ double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
 
 }  // namespace
 
+constexpr EnumName<DetectionStatus> kDetectionStatusNames[] = {
+    {DetectionStatus::kOk, "ok"},
+    {DetectionStatus::kMissing, "missing"},
+    {DetectionStatus::kAmbiguous, "ambiguous"},
+    {DetectionStatus::kCutByBorder, "cut_by_border"},
+    {DetectionStatus::kSaturated, "saturated"}};
+
 const char* to_string(DetectionStatus status) {
-  switch (status) {
-    case DetectionStatus::kOk:
-      return "ok";
-    case DetectionStatus::kMissing:
-      return "missing";
-    case DetectionStatus::kAmbiguous:
-      return "ambiguous";
-    case DetectionStatus::kCutByBorder:
-      return "cut_by_border";
-    case DetectionStatus::kSaturated:
-      return "saturated";
-  }
-  return "unknown";
+  return name_in(kDetectionStatusNames, status);
 }
 
+constexpr EnumName<BlobRejection> kBlobRejectionNames[] = {
+    {BlobRejection::kTooSmall, "too_small"},       {BlobRejection::kTooLarge, "too_large"},
+    {BlobRejection::kOffEpipolar, "off_epipolar"}, {BlobRejection::kUnassigned, "unassigned"},
+    {BlobRejection::kAmbiguous, "ambiguous"},      {BlobRejection::kOutsideTrack, "outside_track"}};
+
 const char* to_string(BlobRejection reason) {
-  switch (reason) {
-    case BlobRejection::kTooSmall:
-      return "too_small";
-    case BlobRejection::kTooLarge:
-      return "too_large";
-    case BlobRejection::kOffEpipolar:
-      return "off_epipolar";
-    case BlobRejection::kUnassigned:
-      return "unassigned";
-    case BlobRejection::kAmbiguous:
-      return "ambiguous";
-    case BlobRejection::kOutsideTrack:
-      return "outside_track";
-  }
-  return "unknown";
+  return name_in(kBlobRejectionNames, reason);
 }
 
 void validate_detector_options(const DetectorOptions& o) {

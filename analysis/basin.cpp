@@ -1,4 +1,5 @@
 #include <slvs/analysis/basin.hpp>
+#include <slvs/analysis/point_analysis.hpp>
 #include <slvs/analysis/point_cells.hpp>
 
 #include <cmath>
@@ -12,17 +13,6 @@ namespace slvs::inline analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string range_text(const ParamRange& r) {
-  std::string s = r.key;
-  s += '=';
-  s += format_number(r.lo);
-  s += ':';
-  s += format_number(r.hi);
-  s += ':';
-  s += std::to_string(r.count);
-  return s;
-}
 
 void check_range(const ParamRange& r, const std::string& option) {
   const std::string context = option + " '" + range_text(r) + "'";
@@ -244,27 +234,17 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
 
 std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
                                                                 const BasinOptions& o) {
-  std::vector<std::pair<std::string, std::string>> m;
-  m.emplace_back("command", "basin");
-  m.emplace_back("format", "1");
-  m.emplace_back("scenario", scenario_to_toml(setup.base));
   std::string axes;
   for (const ParamRange& r : setup.axes) {
     if (!axes.empty()) axes += ' ';
     axes += range_text(r);
   }
-  m.emplace_back("axes", axes);
-  m.emplace_back("full_pose", o.full_pose ? "1" : "0");
-  m.emplace_back("stall_ratio", format_number(o.stall_ratio));
-  m.emplace_back("boundary_margin", format_number(o.boundary_margin));
-  std::string columns;
-  for (const std::string& c : basin_columns(o)) {
-    if (!columns.empty()) columns += ',';
-    columns += c;
-  }
-  m.emplace_back("columns", columns);
-  m.emplace_back("points", std::to_string(basin_size(setup)));
-  return m;
+  return point_manifest("basin", setup.base,
+                        {{"axes", axes},
+                         {"full_pose", o.full_pose ? "1" : "0"},
+                         {"stall_ratio", format_number(o.stall_ratio)},
+                         {"boundary_margin", format_number(o.boundary_margin)}},
+                        basin_columns(o), basin_size(setup));
 }
 
 BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
@@ -274,15 +254,12 @@ BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
   result.plant = setup.plant;
   result.initial_depth = setup.initial_depth;
   result.axes = setup.axes;
-  PointRunOptions run = options.run;
-  if (run.label == PointRunOptions{}.label) run.label = "basin";
-  run.manifest = basin_manifest(setup, options);
-  result.run = run_points(
-      basin_size(setup), [&](std::size_t i) { return basin_cells(basin_point(setup, options, i)); },
-      run);
-  result.points = records_from_rows(result.run, [&](std::string_view row) {
-    return basin_point_from_row(row, options.params.size());
-  });
+  result.points = run_point_records(
+      basin_size(setup), options.run, "basin", basin_manifest(setup, options),
+      [&](std::size_t i) { return basin_point(setup, options, i); },
+      [](const BasinPoint& p) { return basin_cells(p); },
+      [&](std::string_view row) { return basin_point_from_row(row, options.params.size()); },
+      result.run);
   for (const BasinPoint& p : result.points) {
     ++result.counts["class"][to_string(p.cls)];
     ++result.counts["reason"][to_string(p.reason)];

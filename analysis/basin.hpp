@@ -55,6 +55,7 @@
 #include <string>
 #include <vector>
 
+#include <slvs/analysis/point_analysis.hpp>
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario_key.hpp>
 #include <slvs/servo/simulate.hpp>
@@ -139,14 +140,11 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters);
 std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
                                                                 const BasinOptions& options);
 
-struct BasinResult {
-  std::vector<std::string> columns;
-  std::vector<BasinPoint> points;  // index order (MPI: rank 0 only)
-  std::map<std::string, std::map<std::string, std::size_t>> counts;  // class, reason
+// Counts of class and reason.
+struct BasinResult : PointResults<BasinPoint> {
   PlantKind plant = PlantKind::kPlanar;
   double initial_depth = 0.0;
   std::vector<ParamRange> axes;
-  PointRunResult run;
 };
 
 // prepare_basin, then every start with run_points (options.run; manifest basin_manifest).

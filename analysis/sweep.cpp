@@ -1,5 +1,7 @@
 #include <slvs/analysis/sweep.hpp>
 
+#include <slvs/analysis/point_analysis.hpp>
+
 #include <cmath>
 #include <set>
 
@@ -7,22 +9,7 @@
 #include <slvs/servo/trajectory_io.hpp>
 
 namespace slvs::inline analysis {
-namespace {
-
-std::string range_text(const ParamRange& r) {
-  std::string s = r.key;
-  s += '=';
-  s += format_number(r.lo);
-  s += ':';
-  s += format_number(r.hi);
-  if (r.count > 0) {
-    s += ':';
-    s += std::to_string(r.count);
-  }
-  return s;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void check_sweep_options(const Scenario& base, const SweepOptions& o) {
   if (o.params.empty())
@@ -214,50 +201,35 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) 
 
 std::vector<std::pair<std::string, std::string>> sweep_manifest(const Scenario& base,
                                                                 const SweepOptions& o) {
-  std::vector<std::pair<std::string, std::string>> m;
-  m.emplace_back("command", "sweep");
-  m.emplace_back("format", "1");
-  m.emplace_back("scenario", scenario_to_toml(base));
   std::string params;
   for (const ParamRange& r : o.params) {
     if (!params.empty()) params += ' ';
     params += range_text(r);
   }
-  m.emplace_back("params", params);
-  m.emplace_back("mode", o.samples ? "monte_carlo" : "grid");
-  m.emplace_back("samples", o.samples ? std::to_string(*o.samples) : "");
-  m.emplace_back("seed", o.samples ? std::to_string(o.seed) : "");
   const EquilibriumOptions& e = o.equilibrium;
-  m.emplace_back("equilibrium", format_number(e.tolerance) + " " +
-                                    std::to_string(e.max_iterations) + " " +
-                                    format_number(e.cancel_tolerance) + " " +
-                                    (e.start_from_simulation ? "1" : "0"));
-  m.emplace_back("stability",
-                 format_number(o.stability.margin) + " " + format_number(o.stability.fd_step));
-  std::string columns;
-  for (const std::string& c : sweep_columns(o)) {
-    if (!columns.empty()) columns += ',';
-    columns += c;
-  }
-  m.emplace_back("columns", columns);
-  m.emplace_back("points", std::to_string(sweep_size(o)));
-  return m;
+  return point_manifest(
+      "sweep", base,
+      {{"params", params},
+       {"mode", o.samples ? "monte_carlo" : "grid"},
+       {"samples", o.samples ? std::to_string(*o.samples) : ""},
+       {"seed", o.samples ? std::to_string(o.seed) : ""},
+       {"equilibrium", format_number(e.tolerance) + " " + std::to_string(e.max_iterations) + " " +
+                           format_number(e.cancel_tolerance) + " " +
+                           (e.start_from_simulation ? "1" : "0")},
+       {"stability", format_number(o.stability.margin) + " " + format_number(o.stability.fd_step)}},
+      sweep_columns(o), sweep_size(o));
 }
 
 SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
   check_sweep_options(base, options);
   SweepResult result;
   result.columns = sweep_columns(options);
-  PointRunOptions run = options.run;
-  if (run.label == PointRunOptions{}.label) run.label = "sweep";
-  run.manifest = sweep_manifest(base, options);
   const std::vector<ScenarioKey> keys = sweep_keys(options);
-  result.run = run_points(
-      sweep_size(options),
-      [&](std::size_t i) { return sweep_cells(sweep_record(sweep_point(base, options, keys, i))); },
-      run);
-  result.points = records_from_rows(
-      result.run, [&](std::string_view row) { return sweep_record_from_row(row, keys.size()); });
+  result.points = run_point_records(
+      sweep_size(options), options.run, "sweep", sweep_manifest(base, options),
+      [&](std::size_t i) { return sweep_record(sweep_point(base, options, keys, i)); },
+      [](const SweepRecord& r) { return sweep_cells(r); },
+      [&](std::string_view row) { return sweep_record_from_row(row, keys.size()); }, result.run);
   for (const SweepRecord& r : result.points) {
     const bool analysed = r.outcome == SweepOutcome::kOk;  // else the cells are empty: ""
     ++result.counts["outcome"][to_string(r.outcome)];

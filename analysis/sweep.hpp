@@ -46,7 +46,7 @@
 #include <vector>
 
 #include <slvs/analysis/equilibrium.hpp>
-#include <slvs/analysis/point_cells.hpp>
+#include <slvs/analysis/point_analysis.hpp>
 #include <slvs/analysis/stability.hpp>
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario_key.hpp>
@@ -99,13 +99,8 @@ struct SweepRecord {
 
 SweepRecord sweep_record(const SweepPoint& point);
 
-struct SweepResult {
-  std::vector<std::string> columns;
-  std::vector<SweepRecord> points;  // index order (MPI: rank 0 only)
-  // counts[column][value] for outcome, eq_kind, stability, sim_reason (rank 0 only).
-  std::map<std::string, std::map<std::string, std::size_t>> counts;
-  PointRunResult run;  // timing, threads, processes, resumed points
-};
+// Counts of outcome, eq_kind, stability, sim_reason.
+struct SweepResult : PointResults<SweepRecord> {};
 
 // Checks the options against the base scenario: at least one parameter, no key twice, every key
 // a number in `base` (scenario_number), counts given unless Monte Carlo, samples >= 1. Throws

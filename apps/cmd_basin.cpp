@@ -87,9 +87,8 @@ int run(BasinCli& cli) {
                          {"boundary_margin", json_number(options.boundary_margin)},
                          {"tolerance", json_number(base.simulation.tolerance)}};
   const std::string listing = write_point_study(
-      "basin", out, cli.input, base,
-      {basin_csv(result), result.points.size(), result.columns, result.counts, result.run},
-      specific, cli.no_plot ? std::string_view() : basin_plot_script(), options.run);
+      "basin", out, cli.input, base, study_table(result, basin_csv(result)), specific,
+      cli.no_plot ? std::string_view() : basin_plot_script(), options.run);
 
   std::string shape;
   for (const ParamRange& r : result.axes)

@@ -77,9 +77,8 @@ int run(SweepCli& cli) {
                          {"samples", monte_carlo ? json(*options.samples) : json(nullptr)},
                          {"seed", monte_carlo ? json(options.seed) : json(nullptr)}};
   const std::string listing = write_point_study(
-      "sweep", out, cli.input, base,
-      {sweep_csv(result), result.points.size(), result.columns, result.counts, result.run},
-      specific, cli.no_plot ? std::string_view() : sweep_plot_script(), options.run);
+      "sweep", out, cli.input, base, study_table(result, sweep_csv(result)), specific,
+      cli.no_plot ? std::string_view() : sweep_plot_script(), options.run);
 
   std::string shape;
   if (monte_carlo) {

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slvs/analysis/point_analysis.hpp>
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario.hpp>
 
@@ -55,6 +56,11 @@ struct PointStudyTable {
   Counts counts;
   PointRunResult run;
 };
+
+template <class Point>
+PointStudyTable study_table(const PointResults<Point>& result, std::string csv) {
+  return {std::move(csv), result.points.size(), result.columns, result.counts, result.run};
+}
 
 // Writes DIR/<command>.csv, summary.json, scenario.toml and, with a plot script,
 // <command>.png (the script run on the CSV and summary.json), all at once; then removes the

@@ -45,6 +45,8 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
                       " is a global algorithm");
   if (options.global_evaluations <= 0 || options.local_evaluations <= 0)
     throw LayoutError("evaluations: budgets must be > 0");
+  if (!(options.max_seconds >= 0) || !std::isfinite(options.max_seconds))
+    throw LayoutError("max_seconds: must be >= 0 (0 = no limit)");
 
   const int dim = evaluator.dimension();
   const int m = evaluator.constraint_count();

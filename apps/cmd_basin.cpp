@@ -107,14 +107,13 @@ const Command<BasinCli> kBasin(
     "basin.csv, summary.json, scenario.toml, basin.png",
     [](CLI::App* sub, BasinCli* cli) {
       add_scenario_input(*sub, cli->input);
-      sub->add_option("--grid", cli->grids,
-                      "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
-                      "default: the scenario's initial depth)")
-          ->type_name("AXIS=LO:HI:N")
-          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-      sub->add_option("--param", cli->params, "Also vary a numeric scenario key (grid)")
-          ->type_name("KEY=LO:HI:N")
-          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      add_repeated_option(
+          *sub, "--grid", cli->grids,
+          "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
+          "default: the scenario's initial depth)",
+          "AXIS=LO:HI:N");
+      add_repeated_option(*sub, "--param", cli->params, "Also vary a numeric scenario key (grid)",
+                          "KEY=LO:HI:N");
       add_out_option(*sub, cli->out, "results/<scenario name>-basin");
       add_point_run_options(*sub, cli->options.run);
       sub->add_flag("--full-pose", cli->options.full_pose,

@@ -218,11 +218,10 @@ const Command<CertifyCli> kCertify(
     "certificate.png",
     [](CLI::App* sub, CertifyCli* cli) {
       add_scenario_input(*sub, cli->input);
-      sub->add_option("--param", cli->params,
-                      "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
-                      "errors.v0_offset, controller.gain")
-          ->type_name("KEY=LO:HI")
-          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      add_repeated_option(*sub, "--param", cli->params,
+                          "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
+                          "errors.v0_offset, controller.gain",
+                          "KEY=LO:HI");
       sub->add_option("--lyapunov", cli->lyapunov,
                       "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
           ->type_name("quadratic|error");

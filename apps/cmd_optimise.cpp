@@ -41,27 +41,20 @@ struct OptimiseCli {
   std::vector<std::string> objectives;
   OutputOption out;
   std::string features;
-  int lasers = 4;
-  bool symmetric = false;
-  double radius = 0.15, mount_z = 0.0, max_tilt = 15.0;
-  double min_depth = 0.0, max_depth = 0.0;  // 0: 0.7 Z*, 1.5 Z*
-  double plane_tilt = 20.0;
-  int tilt_azimuths = 8;
-  double margin = 10.0, separation = 20.0, origin_separation = 0.02;
-  double noise_px = 0.5;
-  double box_rotation = 0.2, box_translation = 0.001, box_focal = 0.01, box_principal = 2.0;
-  double convergence_tilt = -1.0;  // < 0: --plane-tilt
-  int convergence_azimuths = 4;
-  double convergence_horizon = 3.0;  // time constants 1 / gain
+  // Bound straight into the problem and the search (checked there: LayoutEvaluator,
+  // optimise_layout); the command's defaults differ from the library's in the search budget.
+  LayoutProblem problem;
+  LayoutSearchOptions search = [] {
+    LayoutSearchOptions s;
+    s.starts = 2;
+    s.local_evaluations = 1000;
+    return s;
+  }();
   std::string global = "isres", local = "cobyla";
-  int starts = 2;
-  long global_evals = 1500, local_evals = 1000;
-  double max_time = 0.0;
-  bool no_symmetric_seed = false;
-  unsigned long seed = 1;
   bool no_plot = false, quiet = false, progress = false;
   CLI::Option* min_depth_option = nullptr;
   CLI::Option* max_depth_option = nullptr;
+  CLI::Option* convergence_tilt_option = nullptr;
 };
 
 std::optional<nlopt::algorithm> parse_algorithm(const std::string& name) {
@@ -169,10 +162,8 @@ std::string fmt(double v) {
 
 int run_optimise(OptimiseCli& o) {
   Scenario scenario = o.input.load();
-  LayoutProblem p;
+  LayoutProblem p = o.problem;
   p.objectives = parse_objectives(o.objectives);
-  if (o.lasers < 3 || o.lasers > 8)
-    throw CliError("--lasers: must be between 3 and 8, got " + std::to_string(o.lasers));
   std::string features_note;
   if (o.features.empty()) {
     const bool general = scenario.task.features == FeatureSetKind::kPlane3d ||
@@ -193,28 +184,12 @@ int run_optimise(OptimiseCli& o) {
   }
   const double Zs = scenario.task.desired_depth;
   p.scenario = scenario;
-  p.lasers = o.lasers;
-  p.symmetric = o.symmetric;
-  p.mount_radius = o.radius;
-  p.mount_z = o.mount_z;
-  p.max_tilt_deg = o.max_tilt;
-  p.min_depth = o.min_depth_option->count() ? o.min_depth : 0.7 * Zs;
-  p.max_depth = o.max_depth_option->count() ? o.max_depth : 1.5 * Zs;
-  p.plane_tilt_deg = o.plane_tilt;
-  p.tilt_azimuths = o.tilt_azimuths;
-  p.image_margin_px = o.margin;
-  p.min_separation_px = o.separation;
-  p.min_origin_separation = o.origin_separation;
-  p.noise_px = o.noise_px;
-  p.box_rotation_deg = o.box_rotation;
-  p.box_translation = o.box_translation;
-  p.box_focal = o.box_focal;
-  p.box_principal_px = o.box_principal;
-  p.convergence_tilt_deg = o.convergence_tilt < 0 ? o.plane_tilt : o.convergence_tilt;
-  p.convergence_azimuths = o.convergence_azimuths;
-  p.convergence_time_constants = o.convergence_horizon;
+  // Defaults that depend on the scenario or on another option.
+  if (o.min_depth_option->count() == 0) p.min_depth = 0.7 * Zs;
+  if (o.max_depth_option->count() == 0) p.max_depth = 1.5 * Zs;
+  if (o.convergence_tilt_option->count() == 0) p.convergence_tilt_deg = p.plane_tilt_deg;
 
-  LayoutSearchOptions s;
+  LayoutSearchOptions s = o.search;
   s.global_stage = o.global != "none";
   s.local_stage = o.local != "none";
   if (s.global_stage) {
@@ -234,17 +209,6 @@ int run_optimise(OptimiseCli& o) {
   }
   if (!s.global_stage && !s.local_stage)
     throw CliError("--global none --local none: nothing to run");
-  if (o.starts < 0) throw CliError("--starts: must be >= 0, got " + std::to_string(o.starts));
-  if (o.global_evals <= 0 || o.local_evals <= 0)
-    throw CliError("--global-evals, --local-evals: must be > 0");
-  if (!(o.max_time >= 0) || !std::isfinite(o.max_time))
-    throw CliError("--max-time: must be >= 0 (0 = no limit)");
-  s.starts = o.starts;
-  s.global_evaluations = o.global_evals;
-  s.local_evaluations = o.local_evals;
-  s.max_seconds = o.max_time;
-  s.seed = o.seed;
-  s.symmetric_seed = !o.no_symmetric_seed;
   // Progress only where someone watches (a terminal) or when asked: an error stays one line.
   if (!o.quiet && (o.progress || ::isatty(STDERR_FILENO)))
     s.progress = [](const std::string& m) { std::cerr << "optimise: " << m << std::endl; };
@@ -346,7 +310,7 @@ int run_optimise(OptimiseCli& o) {
         {"local_algorithm",
          s.local_stage ? json(solvers::algorithm_id(s.local_algorithm)) : json(nullptr)},
         {"constraint_handling", r.constraint_handling},
-        {"seed", o.seed},
+        {"seed", s.seed},
         {"starts_requested", s.starts},
         {"global_evaluations_per_start", s.global_evaluations},
         {"local_evaluations_per_start", s.local_evaluations},
@@ -387,7 +351,7 @@ int run_optimise(OptimiseCli& o) {
   os << "  feasible:     yes (image margin " << fmt(r.evaluation.image_margin_px)
      << " px, separation " << fmt(r.evaluation.min_separation_px) << " px)\n";
   os << "  search:       " << r.evaluations << " evaluations in " << fmt(r.seconds) << " s, seed "
-     << o.seed << (r.time_limited ? " (time limit reached)" : "") << "\n";
+     << s.seed << (r.time_limited ? " (time limit reached)" : "") << "\n";
   os << "  outputs:      " << outputs.listing() << "\n";
   os.flush();
   return 0;
@@ -400,84 +364,92 @@ const Command<OptimiseCli> kOptimise(
     "report.json and layout.png",
     [](CLI::App* sub, OptimiseCli* o) {
       add_scenario_input(*sub, o->input, "Scenario file (TOML); its surface must be a plane");
-      sub->add_option("--lasers", o->lasers, "Number of lasers N, 3 to 8")->default_val(4);
-      sub->add_option("--objective", o->objectives,
-                      "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
-                      "conditioning, decoupling, noise, worst_tilt, convergence")
-          ->type_name("NAME[=W]")
-          ->required()
-          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      sub->add_option("--lasers", o->problem.lasers, "Number of lasers N, 3 to 8")
+          ->capture_default_str();
+      add_repeated_option(*sub, "--objective", o->objectives,
+                          "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
+                          "conditioning, decoupling, noise, worst_tilt, convergence",
+                          "NAME[=W]")
+          ->required();
       sub->add_option(
           "--features", o->features,
           "Feature set for the layout: plane3d or points (default: the scenario's when it "
           "is one of them, else points)");
-      sub->add_flag("--symmetric", o->symmetric, "Rotational symmetry of order N (4 variables)");
-      sub->add_option("--radius", o->radius, "Mount radius R: origins inside this disc, m")
-          ->default_val(0.15);
-      sub->add_option("--mount-z", o->mount_z, "Origins on the plane z = this (camera frame), m")
-          ->default_val(0.0);
-      sub->add_option("--max-tilt", o->max_tilt,
+      sub->add_flag("--symmetric", o->problem.symmetric,
+                    "Rotational symmetry of order N (4 variables)");
+      sub->add_option("--radius", o->problem.mount_radius,
+                      "Mount radius R: origins inside this disc, m")
+          ->capture_default_str();
+      sub->add_option("--mount-z", o->problem.mount_z,
+                      "Origins on the plane z = this (camera frame), m")
+          ->capture_default_str();
+      sub->add_option("--max-tilt", o->problem.max_tilt_deg,
                       "Directions inside the cone of this half-angle about the optical axis, deg")
-          ->default_val(15.0);
+          ->capture_default_str();
       o->min_depth_option =
-          sub->add_option("--min-depth", o->min_depth, "Zmin of the image constraint, m")
+          sub->add_option("--min-depth", o->problem.min_depth, "Zmin of the image constraint, m")
               ->default_str("0.7 desired_depth");
       o->max_depth_option =
-          sub->add_option("--max-depth", o->max_depth, "Zmax of the image constraint, m")
+          sub->add_option("--max-depth", o->problem.max_depth, "Zmax of the image constraint, m")
               ->default_str("1.5 desired_depth");
-      sub->add_option("--plane-tilt", o->plane_tilt,
+      sub->add_option("--plane-tilt", o->problem.plane_tilt_deg,
                       "Plane tilts sampled by the image and separation constraints, deg")
-          ->default_val(20.0);
-      sub->add_option("--tilt-azimuths", o->tilt_azimuths, "Azimuths of the tilted samples")
-          ->default_val(8);
-      sub->add_option("--margin", o->margin, "Image margin of every spot, px")->default_val(10.0);
-      sub->add_option("--separation", o->separation, "Minimum spot separation, px")
-          ->default_val(20.0);
-      sub->add_option("--origin-separation", o->origin_separation,
+          ->capture_default_str();
+      sub->add_option("--tilt-azimuths", o->problem.tilt_azimuths, "Azimuths of the tilted samples")
+          ->capture_default_str();
+      sub->add_option("--margin", o->problem.image_margin_px, "Image margin of every spot, px")
+          ->capture_default_str();
+      sub->add_option("--separation", o->problem.min_separation_px, "Minimum spot separation, px")
+          ->capture_default_str();
+      sub->add_option("--origin-separation", o->problem.min_origin_separation,
                       "Minimum distance between laser origins (housings), m; 0 = none")
-          ->default_val(0.02);
-      sub->add_option("--noise-px", o->noise_px, "Pixel noise sigma of the noise term, px")
-          ->default_val(0.5);
-      sub->add_option("--box-rotation", o->box_rotation,
+          ->capture_default_str();
+      sub->add_option("--noise-px", o->problem.noise_px, "Pixel noise sigma of the noise term, px")
+          ->capture_default_str();
+      sub->add_option("--box-rotation", o->problem.box_rotation_deg,
                       "worst_tilt box: sensor rotation error per axis, +- deg")
-          ->default_val(0.2);
-      sub->add_option("--box-translation", o->box_translation,
+          ->capture_default_str();
+      sub->add_option("--box-translation", o->problem.box_translation,
                       "worst_tilt box: sensor translation error per axis, +- m")
-          ->default_val(0.001);
-      sub->add_option("--box-focal", o->box_focal, "worst_tilt box: focal scale error, +- relative")
-          ->default_val(0.01);
-      sub->add_option("--box-principal", o->box_principal,
+          ->capture_default_str();
+      sub->add_option("--box-focal", o->problem.box_focal,
+                      "worst_tilt box: focal scale error, +- relative")
+          ->capture_default_str();
+      sub->add_option("--box-principal", o->problem.box_principal_px,
                       "worst_tilt box: principal point error per axis, +- px")
-          ->default_val(2.0);
-      sub->add_option("--convergence-tilt", o->convergence_tilt,
-                      "convergence: initial tilt, deg (default: --plane-tilt)");
-      sub->add_option("--convergence-azimuths", o->convergence_azimuths,
+          ->capture_default_str();
+      o->convergence_tilt_option =
+          sub->add_option("--convergence-tilt", o->problem.convergence_tilt_deg,
+                          "convergence: initial tilt, deg (default: --plane-tilt)");
+      sub->add_option("--convergence-azimuths", o->problem.convergence_azimuths,
                       "convergence: azimuths of the initial tilts (at Zmin and Zmax)")
-          ->default_val(4);
-      sub->add_option("--convergence-horizon", o->convergence_horizon,
+          ->capture_default_str();
+      sub->add_option("--convergence-horizon", o->problem.convergence_time_constants,
                       "convergence: the pose error is measured after this many time constants "
                       "1/controller.gain (at most simulation.t_final)")
-          ->default_val(3.0);
+          ->capture_default_str();
       sub->add_option("--global", o->global,
                       "Global stage: isres, direct_l, mlsl, crs, esch, none, or an NLopt name")
-          ->default_val("isres");
+          ->capture_default_str();
       sub->add_option(
              "--local", o->local,
              "Local polish: cobyla, bobyqa, sbplx, neldermead, slsqp, mma, none, or an NLopt "
              "name")
-          ->default_val("cobyla");
-      sub->add_option("--starts", o->starts, "Global + local runs (each with its own seed)")
-          ->default_val(2);
-      sub->add_option("--global-evals", o->global_evals, "Evaluations per global run")
-          ->default_val(1500);
-      sub->add_option("--local-evals", o->local_evals, "Evaluations per local run")
-          ->default_val(1000);
-      sub->add_option("--max-time", o->max_time, "Time budget of the whole search, s (0 = none)")
-          ->default_val(0.0);
-      sub->add_flag("--no-symmetric-seed", o->no_symmetric_seed,
-                    "Do not seed a general search with the best symmetric layout");
-      sub->add_option("--seed", o->seed, "Seed (NLopt and the random starting points)")
-          ->default_val(1);
+          ->capture_default_str();
+      sub->add_option("--starts", o->search.starts, "Global + local runs (each with its own seed)")
+          ->capture_default_str();
+      sub->add_option("--global-evals", o->search.global_evaluations, "Evaluations per global run")
+          ->capture_default_str();
+      sub->add_option("--local-evals", o->search.local_evaluations, "Evaluations per local run")
+          ->capture_default_str();
+      sub->add_option("--max-time", o->search.max_seconds,
+                      "Time budget of the whole search, s (0 = none)")
+          ->capture_default_str();
+      sub->add_flag_callback(
+          "--no-symmetric-seed", [search = &o->search] { search->symmetric_seed = false; },
+          "Do not seed a general search with the best symmetric layout");
+      sub->add_option("--seed", o->search.seed, "Seed (NLopt and the random starting points)")
+          ->capture_default_str();
       add_out_option(*sub, o->out, "results/optimise-<scenario name>");
       add_no_plot_flag(*sub, o->no_plot, "layout.png");
       sub->add_flag("--progress", o->progress,

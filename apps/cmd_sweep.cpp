@@ -105,13 +105,13 @@ const Command<SweepCli> kSweep(
     "sweep.png",
     [](CLI::App* sub, SweepCli* cli) {
       add_scenario_input(*sub, cli->input);
-      sub->add_option("--param", cli->params,
-                      "Swept key and range: N values from LO to HI (grid; several --param make the "
-                      "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
-                      "KEY is any numeric scenario key, e.g. controller.gain, "
-                      "errors.sensor_rotation_deg[1]")
-          ->type_name("KEY=LO:HI:N")
-          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      add_repeated_option(
+          *sub, "--param", cli->params,
+          "Swept key and range: N values from LO to HI (grid; several --param make the "
+          "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
+          "KEY is any numeric scenario key, e.g. controller.gain, "
+          "errors.sensor_rotation_deg[1]",
+          "KEY=LO:HI:N");
       cli->samples_option =
           sub->add_option(
                  "--samples", cli->samples,

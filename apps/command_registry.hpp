@@ -50,14 +50,22 @@ struct Command {
   }
 };
 
+// An option given any number of times, every value kept in order.
+inline CLI::Option* add_repeated_option(CLI::App& command, const std::string& name,
+                                        std::vector<std::string>& values, const std::string& help,
+                                        const std::string& type_name) {
+  return command.add_option(name, values, help)
+      ->type_name(type_name)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 // --set KEY=VALUE, shared by every command that reads a scenario.
 inline void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
-  command
-      .add_option("--set", overrides,
-                  "Override scenario keys, TOML value syntax; repeatable, applied in order (later "
-                  "wins), e.g. --set task.desired_depth=0.5 --set 'simulation.mode=\"discrete\"'")
-      ->type_name("KEY=VALUE")
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  add_repeated_option(command, "--set", overrides,
+                      "Override scenario keys, TOML value syntax; repeatable, applied in order "
+                      "(later wins), e.g. --set task.desired_depth=0.5 --set "
+                      "'simulation.mode=\"discrete\"'",
+                      "KEY=VALUE");
 }
 
 }  // namespace slvs::cli

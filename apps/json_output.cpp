@@ -44,24 +44,22 @@ json pose_json(const Pose<double>& pose) {
 json summary_json(const ServoSystem& sys, const SimulationResult& result, PlantKind plant) {
   const SimulationSummary& s = result.summary;
   const Scenario& sc = sys.scenario;
-  json j;
-  j["converged"] = s.converged;
-  j["reason"] = to_string(s.reason);
-  j["detail"] = s.detail;
-  j["t_final"] = json_number(s.t_final);
-  j["final_error_norm"] = json_number(s.final_error_norm);
-  j["final_position"] = optional_vector(s.final_position);
-  j["final_rotation_deg"] = optional_vector(s.final_rotation_deg);
-  j["final_tilt_deg"] = json_number(s.final_tilt_deg);
-  j["final_depth"] = json_number(s.final_depth);
-  j["steps"] = s.steps;
-  j["samples"] = result.samples.size();
-  j["scenario"] = sc.name;
-  j["feature_set"] = slvs::to_string(sc.task.features);
-  j["feature_names"] = sys.feature_names;
-  j["plant"] = to_string(plant);
-  j["mode"] = slvs::to_string(sc.simulation.mode);
-  return j;
+  return {{"converged", s.converged},
+          {"reason", to_string(s.reason)},
+          {"detail", s.detail},
+          {"t_final", json_number(s.t_final)},
+          {"final_error_norm", json_number(s.final_error_norm)},
+          {"final_position", optional_vector(s.final_position)},
+          {"final_rotation_deg", optional_vector(s.final_rotation_deg)},
+          {"final_tilt_deg", json_number(s.final_tilt_deg)},
+          {"final_depth", json_number(s.final_depth)},
+          {"steps", s.steps},
+          {"samples", result.samples.size()},
+          {"scenario", sc.name},
+          {"feature_set", slvs::to_string(sc.task.features)},
+          {"feature_names", sys.feature_names},
+          {"plant", to_string(plant)},
+          {"mode", slvs::to_string(sc.simulation.mode)}};
 }
 
 json features_json(const ServoSystem& sys, const Pose<double>& pose, const Evaluation& ev) {

@@ -116,18 +116,29 @@ struct CvodeIntegrator::Impl {
     if (!callback_exception) callback_exception = std::current_exception();
   }
 
+  // Calls a user callback f(t, x, out) at x = y. When f resized `out` (it must keep `size`
+  // entries), records "<what> resized <name> to N (<size text>)", restores the size and returns
+  // -1; else returns f's code.
+  template <class Callback>
+  int CallUser(Callback& f, sunrealtype t, N_Vector y, Eigen::VectorXd& out, Eigen::Index size,
+               const char* what, const std::string& size_text) {
+    x_buf = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), n);
+    const int ret = f(t, x_buf, out);
+    if (out.size() != size) {
+      callback_message =
+          std::string(what) + " to " + std::to_string(out.size()) + " (" + size_text + ")";
+      out.resize(size);
+      return -1;
+    }
+    return ret;
+  }
+
   static int RhsTrampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
     auto* self = static_cast<Impl*>(user_data);
     try {
-      self->x_buf = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), self->n);
-      const int ret = self->rhs(t, self->x_buf, self->dxdt_buf);
-      if (self->dxdt_buf.size() != self->n) {
-        self->callback_message = "right-hand side resized dxdt to " +
-                                 std::to_string(self->dxdt_buf.size()) + " (dimension " +
-                                 std::to_string(self->n) + ")";
-        self->dxdt_buf.resize(self->n);
-        return -1;
-      }
+      const int ret =
+          self->CallUser(self->rhs, t, y, self->dxdt_buf, self->n, "right-hand side resized dxdt",
+                         "dimension " + std::to_string(self->n));
       if (ret != 0) return ret;
       if (!self->dxdt_buf.allFinite()) {
         self->rhs_nonfinite = true;
@@ -146,15 +157,9 @@ struct CvodeIntegrator::Impl {
                             void* user_data) noexcept {
     auto* self = static_cast<Impl*>(user_data);
     try {
-      self->x_buf = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), self->n);
-      const int ret = self->roots(t, self->x_buf, self->g_buf);
-      if (self->g_buf.size() != self->nroots) {
-        self->callback_message = "root function resized g to " +
-                                 std::to_string(self->g_buf.size()) + " (" +
-                                 std::to_string(self->nroots) + " roots)";
-        self->g_buf.resize(self->nroots);
-        return -1;
-      }
+      const int ret =
+          self->CallUser(self->roots, t, y, self->g_buf, self->nroots, "root function resized g",
+                         std::to_string(self->nroots) + " roots");
       if (ret != 0) return ret;
       for (int i = 0; i < self->nroots; ++i) {
         if (!IsFinite(self->g_buf[i])) {

@@ -216,50 +216,30 @@ void check(nlopt_result r, nlopt_opt o, const std::string& what) {
 }
 
 // The augmented Lagrangian wrappers: they take constraints and need a subsidiary optimiser.
-bool is_augmented_lagrangian(nlopt::algorithm a) {
-  switch (a) {
-    case nlopt::AUGLAG:
-    case nlopt::AUGLAG_EQ:
-    case nlopt::LN_AUGLAG:
-    case nlopt::LD_AUGLAG:
-    case nlopt::LN_AUGLAG_EQ:
-    case nlopt::LD_AUGLAG_EQ:
-      return true;
-    default:
-      return false;
-  }
+constexpr nlopt::algorithm kAugmentedLagrangian[] = {nlopt::AUGLAG,       nlopt::AUGLAG_EQ,
+                                                     nlopt::LN_AUGLAG,    nlopt::LD_AUGLAG,
+                                                     nlopt::LN_AUGLAG_EQ, nlopt::LD_AUGLAG_EQ};
+// The algorithms that take inequality constraints themselves.
+constexpr nlopt::algorithm kWithInequalities[] = {
+    nlopt::LN_COBYLA, nlopt::LD_MMA, nlopt::LD_CCSAQ,       nlopt::LD_SLSQP,
+    nlopt::GN_ISRES,  nlopt::GN_AGS, nlopt::GN_ORIG_DIRECT, nlopt::GN_ORIG_DIRECT_L};
+// Multi-level single linkage: a global search made of local runs.
+constexpr nlopt::algorithm kMultiLevel[] = {nlopt::G_MLSL,  nlopt::G_MLSL_LDS,  nlopt::GN_MLSL,
+                                            nlopt::GD_MLSL, nlopt::GN_MLSL_LDS, nlopt::GD_MLSL_LDS};
+
+template <std::size_t N>
+bool listed(const nlopt::algorithm (&list)[N], nlopt::algorithm a) {
+  return std::find(std::begin(list), std::end(list), a) != std::end(list);
 }
 
 }  // namespace
 
 bool supports_inequality_constraints(nlopt::algorithm a) {
-  switch (a) {
-    case nlopt::LN_COBYLA:
-    case nlopt::LD_MMA:
-    case nlopt::LD_CCSAQ:
-    case nlopt::LD_SLSQP:
-    case nlopt::GN_ISRES:
-    case nlopt::GN_AGS:
-    case nlopt::GN_ORIG_DIRECT:
-    case nlopt::GN_ORIG_DIRECT_L:
-      return true;
-    default:
-      return is_augmented_lagrangian(a);
-  }
+  return listed(kWithInequalities, a) || listed(kAugmentedLagrangian, a);
 }
 
 bool needs_local_optimizer(nlopt::algorithm a) {
-  switch (a) {
-    case nlopt::G_MLSL:
-    case nlopt::G_MLSL_LDS:
-    case nlopt::GN_MLSL:
-    case nlopt::GD_MLSL:
-    case nlopt::GN_MLSL_LDS:
-    case nlopt::GD_MLSL_LDS:
-      return true;
-    default:
-      return is_augmented_lagrangian(a);
-  }
+  return listed(kMultiLevel, a) || listed(kAugmentedLagrangian, a);
 }
 
 std::string algorithm_id(nlopt::algorithm a) {

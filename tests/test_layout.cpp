@@ -432,8 +432,8 @@ TEST_F(LayoutCli, ErrorsAreOneLineWithExitTwoAndNoOutputs) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--objective bogus", "--objective: unknown objective \"bogus\""},
       {"--objective conditioning=-1", "the weight must be a number > 0"},
-      {"--objective conditioning --lasers 9", "--lasers: must be between 3 and 8, got 9"},
-      {"--objective conditioning --lasers 2", "--lasers: must be between 3 and 8, got 2"},
+      {"--objective conditioning --lasers 9", "lasers: must be between 3 and 8, got 9"},
+      {"--objective conditioning --lasers 2", "lasers: must be between 3 and 8, got 2"},
       {"--objective conditioning --features decoupled", "--features: must be plane3d or points"},
       {"--objective conditioning --global bogus", "--global: unknown global algorithm"},
       {"--objective conditioning --margin 300 --starts 1 --global-evals 200 --local-evals 100",

@@ -48,36 +48,45 @@ struct Plane3dFeatures {
       throw std::invalid_argument("plane3d features need one point per model laser (>= 3)");
   }
 
+  // The least-squares system of the plane fit: rows (X_k, Y_k, 1) and right-hand side Z_k of the
+  // spots triangulated on the model lasers (with d mu_k / d(x_k, y_k) when dmu is given).
   template <class S>
-  VecX<S> value(const ImagePoints<S>& p) const {
+  struct PlaneFit {
+    Eigen::Matrix<S, Eigen::Dynamic, 3> A;
+    VecX<S> z;
+  };
+  template <class S>
+  PlaneFit<S> plane_fit(const ImagePoints<S>& p, std::vector<Vec2<S>>* dmu) const {
     check(p);
     const int n = int(p.size());
-    Eigen::Matrix<S, Eigen::Dynamic, 3> A(n, 3);
-    VecX<S> z(n);
+    PlaneFit<S> fit{Eigen::Matrix<S, Eigen::Dynamic, 3>(n, 3), VecX<S>(n)};
+    if (dmu) dmu->resize(n);
     for (int k = 0; k < n; ++k) {
       const Laser<S> laser = model_sensor[k].cast<S>();
-      const Vec3<S> P = laser.origin + triangulate_on_laser(laser, p[k]) * laser.direction;
-      A.row(k) << P.x(), P.y(), S(1);
-      z(k) = P.z();
+      const Vec3<S> P =
+          laser.origin +
+          triangulate_on_laser(laser, p[k], dmu ? &(*dmu)[k] : nullptr) * laser.direction;
+      fit.A.row(k) << P.x(), P.y(), S(1);
+      fit.z(k) = P.z();
     }
-    const Mat3<S> M = A.transpose() * A;
-    return VecX<S>(M.inverse() * (A.transpose() * z));
+    return fit;
+  }
+
+  template <class S>
+  VecX<S> value(const ImagePoints<S>& p) const {
+    const PlaneFit<S> fit = plane_fit<S>(p, nullptr);
+    const Mat3<S> M = fit.A.transpose() * fit.A;
+    return VecX<S>(M.inverse() * (fit.A.transpose() * fit.z));
   }
 
   // d theta = M^-1 (dA' r + A'(dz - dA theta)), r = z - A theta; spot k moves by u_k d mu_k.
   template <class S>
   MatX<S> jacobian(const ImagePoints<S>& p) const {
-    check(p);
+    std::vector<Vec2<S>> dmu;
+    const PlaneFit<S> fit = plane_fit<S>(p, &dmu);
     const int n = int(p.size());
-    Eigen::Matrix<S, Eigen::Dynamic, 3> A(n, 3);
-    VecX<S> z(n);
-    std::vector<Vec2<S>> dmu(n);
-    for (int k = 0; k < n; ++k) {
-      const Laser<S> laser = model_sensor[k].cast<S>();
-      const Vec3<S> P = laser.origin + triangulate_on_laser(laser, p[k], &dmu[k]) * laser.direction;
-      A.row(k) << P.x(), P.y(), S(1);
-      z(k) = P.z();
-    }
+    const auto& A = fit.A;
+    const VecX<S>& z = fit.z;
     const Mat3<S> Minv = (A.transpose() * A).inverse();
     const Vec3<S> theta = Minv * (A.transpose() * z);
     const VecX<S> r = z - A * theta;

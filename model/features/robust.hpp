@@ -12,6 +12,20 @@
 
 namespace slvs::inline model {
 
+// The diagonals of the cross and where they meet: c = p1 + t (p3 - p1) = p2 + u (p4 - p2).
+template <class S>
+struct CrossDiagonals {
+  Vec2<S> d1, d2, w;  // p3 - p1, p4 - p2, p2 - p1
+  S D, t, u;          // D = cross(d1, d2)
+  explicit CrossDiagonals(const ImagePoints<S>& p)
+      : d1(p[2] - p[0]),
+        d2(p[3] - p[1]),
+        w(p[1] - p[0]),
+        D(cross2<S>(d1, d2)),
+        t(cross2<S>(w, d2) / D),
+        u(cross2<S>(w, d1) / D) {}
+};
+
 struct RobustFeatures {
   const char* name() const { return "robust"; }
   int dimension(std::size_t) const { return 3; }
@@ -22,20 +36,18 @@ struct RobustFeatures {
   template <class S>
   VecX<S> value(const ImagePoints<S>& p) const {
     require_cross_points(p.size(), name());
-    const Vec2<S> d1 = p[2] - p[0], d2 = p[3] - p[1], w = p[1] - p[0];
-    const S D = cross2<S>(d1, d2);
-    const S t = cross2<S>(w, d2) / D, u = cross2<S>(w, d1) / D;
+    const CrossDiagonals<S> c(p);
     VecX<S> s(3);
-    s << S(2) * t - S(1), S(2) * u - S(1), S(2) / (d1.norm() + d2.norm());
+    s << S(2) * c.t - S(1), S(2) * c.u - S(1), S(2) / (c.d1.norm() + c.d2.norm());
     return s;
   }
 
   template <class S>
   MatX<S> jacobian(const ImagePoints<S>& p) const {
     require_cross_points(p.size(), name());
-    const Vec2<S> d1 = p[2] - p[0], d2 = p[3] - p[1], w = p[1] - p[0];
-    const S D = cross2<S>(d1, d2);
-    const S t = cross2<S>(w, d2) / D, u = cross2<S>(w, d1) / D;
+    const CrossDiagonals<S> c(p);
+    const Vec2<S>&d1 = c.d1, &d2 = c.d2, &w = c.w;
+    const S &D = c.D, &t = c.t, &u = c.u;
     // Gradients of cross(a, b): d/da = (b_y, -b_x), d/db = (-a_y, a_x).
     auto da = [](const Vec2<S>& b) { return Vec2<S>(b.y(), -b.x()); };
     auto db = [](const Vec2<S>& a) { return Vec2<S>(-a.y(), a.x()); };

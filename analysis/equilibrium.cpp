@@ -81,7 +81,7 @@ bool planar_newton(const ServoSystem& sys, Eigen::Vector3d x, const EquilibriumO
     const double screw = controlled(sys, ev.v_command).norm();
     if (screw < opt.tolerance || (small_step && screw < 1e3 * opt.tolerance)) {
       r.plane = {x(0), x(1), x(2)};
-      r.method = "planar_newton";
+      r.method = EquilibriumMethod::kPlanarNewton;
       describe(sys, ev, opt, r);
       r.pose = pose_seeing_plane(sys, r.plane);
       r.full_pose_screw_norm = controlled(sys, evaluate_pose(sys, r.pose).v_command).norm();
@@ -143,7 +143,7 @@ bool pose_newton(const ServoSystem& sys, const Pose<double>& start, const Equili
     const double screw_norm = controlled(sys, ev.v_command).norm();
     if (screw_norm < opt.tolerance || ((small_step || !accepted) && at_floor)) {
       r.pose = pose;
-      r.method = "pose_newton";
+      r.method = EquilibriumMethod::kPoseNewton;
       describe(sys, ev, opt, r);
       if (sys.surface_is_plane) r.plane = plane_in_camera(sys, pose);
       r.full_pose_screw_norm = r.screw_norm;
@@ -212,6 +212,10 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const EquilibriumOpti
 EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSummary& simulated,
                                    const EquilibriumOptions& opt) {
   return newton_from(sys, opt.start_from_simulation ? &simulated : nullptr, opt);
+}
+
+const char* to_string(EquilibriumMethod method) {
+  return name_in(kEquilibriumMethodNames, method);
 }
 
 const char* to_string(EquilibriumKind kind) {

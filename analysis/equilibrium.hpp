@@ -38,6 +38,13 @@ struct EquilibriumOptions {
 // |e| < cancel_tolerance), stalled (the screw vanishes with |e| > 0), not_found.
 enum class EquilibriumKind { kConverged, kStalled, kNotFound };
 const char* to_string(EquilibriumKind kind);
+// How the root was searched: Newton on the planar loop's plane (alpha, beta, gamma) or on the
+// camera pose.
+enum class EquilibriumMethod { kPlanarNewton, kPoseNewton };
+const char* to_string(EquilibriumMethod method);
+inline constexpr EnumName<EquilibriumMethod> kEquilibriumMethodNames[] = {
+    {EquilibriumMethod::kPlanarNewton, "planar_newton"},
+    {EquilibriumMethod::kPoseNewton, "pose_newton"}};
 inline constexpr EnumName<EquilibriumKind> kEquilibriumKindNames[] = {
     {EquilibriumKind::kConverged, "converged"},
     {EquilibriumKind::kStalled, "stalled"},
@@ -46,7 +53,7 @@ inline constexpr EnumName<EquilibriumKind> kEquilibriumKindNames[] = {
 struct EquilibriumResult {
   bool found = false;
   EquilibriumKind kind = EquilibriumKind::kNotFound;
-  std::string method;                 // "planar_newton" or "pose_newton"
+  EquilibriumMethod method = EquilibriumMethod::kPlanarNewton;
   std::string detail;                 // why not found
   Pose<double> pose;                  // a camera pose at the equilibrium (world-from-camera)
   PlaneDepth<double> plane;           // the true plane in the camera frame (planar surfaces)

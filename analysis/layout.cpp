@@ -20,8 +20,6 @@ constexpr double kNotFormed = 10.0;              // constraint value of a spot t
 constexpr double kPixelScale = 100.0;            // image and separation constraints, px
 constexpr double kSkipExpensiveViolation = 1.0;  // see evaluate()
 constexpr std::array<double, kLayoutObjectiveCount> kTermCap = {1.0, 1.0, 1e4, 90.0, 2.0};
-constexpr std::array<const char*, kLayoutObjectiveCount> kObjectiveNames = {
-    "conditioning", "decoupling", "noise", "worst_tilt", "convergence"};
 
 [[noreturn]] void fail(const std::string& key, const std::string& message) {
   throw LayoutError(key + ": " + message);
@@ -143,20 +141,19 @@ std::string layout_number_text(double v) {
 }
 
 const char* to_string(LayoutObjective objective) {
-  return kObjectiveNames[int(objective)];
+  return name_in(kLayoutObjectiveNames, objective);
+}
+
+const char* to_string(LayoutStartKind kind) {
+  return name_in(kLayoutStartKindNames, kind);
 }
 
 std::optional<LayoutObjective> layout_objective_from_string(std::string_view name) {
-  for (int i = 0; i < kLayoutObjectiveCount; ++i)
-    if (name == kObjectiveNames[i]) return LayoutObjective(i);
-  return std::nullopt;
+  return value_named(kLayoutObjectiveNames, name);
 }
 
 std::string layout_objective_names() {
-  std::string s;
-  for (int i = 0; i < kLayoutObjectiveCount; ++i)
-    s += (i ? ", " : "") + std::string(kObjectiveNames[i]);
-  return s;
+  return names_in(kLayoutObjectiveNames);
 }
 
 LayoutEvaluator::LayoutEvaluator(LayoutProblem problem) : problem_(std::move(problem)) {

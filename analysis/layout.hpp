@@ -66,6 +66,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slvs/model/enum_names.hpp>
 #include <slvs/servo/servo_system.hpp>
 #include <slvs/solvers/nlopt_problem.hpp>
 
@@ -79,6 +80,12 @@ class LayoutError : public std::runtime_error {
 enum class LayoutObjective { kConditioning, kDecoupling, kNoise, kWorstTilt, kConvergence };
 inline constexpr int kLayoutObjectiveCount = 5;
 const char* to_string(LayoutObjective objective);
+inline constexpr EnumName<LayoutObjective> kLayoutObjectiveNames[] = {
+    {LayoutObjective::kConditioning, "conditioning"},
+    {LayoutObjective::kDecoupling, "decoupling"},
+    {LayoutObjective::kNoise, "noise"},
+    {LayoutObjective::kWorstTilt, "worst_tilt"},
+    {LayoutObjective::kConvergence, "convergence"}};
 std::optional<LayoutObjective> layout_objective_from_string(std::string_view name);
 std::string layout_objective_names();  // "conditioning, decoupling, ..."
 
@@ -228,8 +235,17 @@ struct LayoutSearchOptions {
   std::function<void(const std::string&)> progress;  // one-line messages (about once a second)
 };
 
+// A start of the search: a polish of the regular N-gon (reference), of the symmetric stage's best
+// (symmetric), or a global run and its polish (global).
+enum class LayoutStartKind { kReference, kSymmetric, kGlobal };
+const char* to_string(LayoutStartKind kind);
+inline constexpr EnumName<LayoutStartKind> kLayoutStartKindNames[] = {
+    {LayoutStartKind::kReference, "reference"},
+    {LayoutStartKind::kSymmetric, "symmetric"},
+    {LayoutStartKind::kGlobal, "global"}};
+
 struct LayoutStartReport {
-  std::string kind;  // "reference", "symmetric" (polish of the symmetric stage's best) or "global"
+  LayoutStartKind kind = LayoutStartKind::kGlobal;
   unsigned long nlopt_seed = 0;
   double global_objective = 0.0;
   bool global_feasible = false;

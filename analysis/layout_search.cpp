@@ -159,8 +159,7 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
                            (z_sym.has_value() ? 1 : 0);
   int index = 0;
   // A local polish of one given layout (the symmetric stage's best, or the regular N-gon).
-  auto polish = [&](const std::vector<double>& z, const std::string& kind,
-                    const std::string& label) {
+  auto polish = [&](const std::vector<double>& z, LayoutStartKind kind, const std::string& label) {
     ++index;
     const auto ts = Clock::now();
     LayoutStartReport rep;
@@ -178,16 +177,17 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
     rep.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
     result.starts.push_back(rep);
     if (options.progress)
-      options.progress("start " + std::to_string(index) + " (" + kind + " polish): J = " +
+      options.progress("start " + std::to_string(index) + " (" + to_string(kind) + " polish): J = " +
                        layout_number_text(r.f) + (r.feasible ? " feasible" : " infeasible"));
   };
-  if (z_sym && !out_of_time()) polish(*z_sym, "symmetric", "symmetric best");
-  if (options.local_stage && options.polish_reference) polish(z_ref, "reference", "reference");
+  if (z_sym && !out_of_time()) polish(*z_sym, LayoutStartKind::kSymmetric, "symmetric best");
+  if (options.local_stage && options.polish_reference)
+    polish(z_ref, LayoutStartKind::kReference, "reference");
   for (int k = 1; k <= options.starts && !out_of_time(); ++k) {
     ++index;
     const auto ts = Clock::now();
     LayoutStartReport rep;
-    rep.kind = "global";
+    rep.kind = LayoutStartKind::kGlobal;
     rep.nlopt_seed = options.seed * 1000 + k;
     std::mt19937_64 rng(rep.nlopt_seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -45,7 +45,7 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
   const bool planar = sys.surface_is_plane && !sys.object_task;
   const double h = opt.fd_step;
   if (planar) {
-    r.model = "planar";
+    r.model = StabilityModel::kPlanar;
     const Eigen::Vector3d x(eq.plane.alpha, eq.plane.beta, eq.plane.gamma);
     Vec3<Dual3> xd;
     for (int i = 0; i < 3; ++i) xd(i) = Dual3(x(i), 3, i);
@@ -62,7 +62,7 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
     r.jacobian = J;
     r.jacobian_check_error = (J - J_fd).cwiseAbs().maxCoeff();
   } else {
-    r.model = "full_pose";
+    r.model = StabilityModel::kFullPose;
     Eigen::MatrixXd J6(6, 6);
     for (int j = 0; j < 6; ++j) {
       Vec6<double> d = Vec6<double>::Zero();
@@ -100,6 +100,10 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
     r.min_interaction_real_part = r.interaction_eigenvalues.back().real();
   }
   return r;
+}
+
+const char* to_string(StabilityModel model) {
+  return name_in(kStabilityModelNames, model);
 }
 
 const char* to_string(StabilityVerdict verdict) {

@@ -34,6 +34,12 @@ struct StabilityOptions {
 // real part within the margin of 0), no_equilibrium.
 enum class StabilityVerdict { kStable, kUnstable, kMarginal, kNoEquilibrium };
 const char* to_string(StabilityVerdict verdict);
+// The closed loop whose Jacobian is taken: the planar loop (autodiff) or the full pose (finite
+// differences).
+enum class StabilityModel { kPlanar, kFullPose };
+const char* to_string(StabilityModel model);
+inline constexpr EnumName<StabilityModel> kStabilityModelNames[] = {
+    {StabilityModel::kPlanar, "planar"}, {StabilityModel::kFullPose, "full_pose"}};
 inline constexpr EnumName<StabilityVerdict> kStabilityVerdictNames[] = {
     {StabilityVerdict::kStable, "stable"},
     {StabilityVerdict::kUnstable, "unstable"},
@@ -42,7 +48,7 @@ inline constexpr EnumName<StabilityVerdict> kStabilityVerdictNames[] = {
 
 struct StabilityResult {
   StabilityVerdict verdict = StabilityVerdict::kNoEquilibrium;
-  std::string model;  // "planar" or "full_pose"
+  StabilityModel model = StabilityModel::kPlanar;
   Eigen::MatrixXd jacobian;
   std::vector<std::complex<double>> eigenvalues;  // of J, sorted by real part (descending)
   double max_real_part = 0.0;

@@ -162,7 +162,7 @@ int run(const CertifyCli& cli) {
   }
   outputs.commit();
 
-  std::cout << "certify '" << base.name << "': " << r.verdict;
+  std::cout << "certify '" << base.name << "': " << to_string(r.verdict);
   if (!r.detail.empty()) std::cout << " (" << r.detail << ")";
   std::cout << "\n  candidate:   " << to_string(cert.candidate.kind) << " (" << cert.P_method
             << ")\n  level c:     " << r.level << "  (eps " << r.eps << ", started at "
@@ -175,14 +175,14 @@ int run(const CertifyCli& cli) {
     std::cout << "  counterexamples: none found\n";
   } else {
     for (const Counterexample& c : r.counterexamples) {
-      std::cout << "  counterexample (" << c.kind << "): V = " << c.V << ", dV/dt = " << c.Vdot
-                << ", margin = " << c.margin << " at z = (";
+      std::cout << "  counterexample (" << to_string(c.kind) << "): V = " << c.V
+                << ", dV/dt = " << c.Vdot << ", margin = " << c.margin << " at z = (";
       for (int i = 0; i < c.z.size(); ++i) std::cout << (i ? ", " : "") << c.z(i);
       std::cout << ")\n";
     }
   }
   std::cout << "  outputs:     " << outputs.listing() << std::endl;
-  return r.verdict == "certified" ? 0 : 1;
+  return r.verdict == CertifyVerdict::kCertified ? 0 : 1;
 }
 
 struct CheckCli {
@@ -294,12 +294,12 @@ int run_field(const FieldCli& cli) {
   outputs.write("run.json", run_json(cert.result, cert.seconds));
   outputs.commit();
   const CertifyResult& r = cert.result;
-  std::cout << "certify-field '" << cli.file << "': " << r.verdict;
+  std::cout << "certify-field '" << cli.file << "': " << to_string(r.verdict);
   if (!r.detail.empty()) std::cout << " (" << r.detail << ")";
   std::cout << "\n  level c:     " << r.level << "  (eps " << r.eps
             << ")\n  leaves:      " << r.stats.leaves << " shell, " << r.stats.local
             << " local\n  outputs:     " << outputs.listing() << std::endl;
-  return r.verdict == "certified" ? 0 : 1;
+  return r.verdict == CertifyVerdict::kCertified ? 0 : 1;
 }
 
 const Command<FieldCli> kCertifyField(

@@ -251,18 +251,18 @@ int run_optimise(OptimiseCli& o) {
                        {"gamma", json_number(smp.plane.gamma)}});
   json starts = json::array();
   for (const auto& st : r.starts)
-    starts.push_back(
-        {{"kind", st.kind},
-         {"nlopt_seed", st.nlopt_seed},
-         {"global_objective",
-          st.kind == "global" && s.global_stage ? json_number(st.global_objective) : json(nullptr)},
-         {"global_feasible", st.global_feasible},
-         {"global_code", st.global_code},
-         {"objective", json_number(st.objective)},
-         {"feasible", st.feasible},
-         {"local_code", st.local_code},
-         {"evaluations", st.evaluations},
-         {"seconds", json_number(st.seconds)}});
+    starts.push_back({{"kind", to_string(st.kind)},
+                      {"nlopt_seed", st.nlopt_seed},
+                      {"global_objective", st.kind == LayoutStartKind::kGlobal && s.global_stage
+                                               ? json_number(st.global_objective)
+                                               : json(nullptr)},
+                      {"global_feasible", st.global_feasible},
+                      {"global_code", st.global_code},
+                      {"objective", json_number(st.objective)},
+                      {"feasible", st.feasible},
+                      {"local_code", st.local_code},
+                      {"evaluations", st.evaluations},
+                      {"seconds", json_number(st.seconds)}});
   json report = {
       {"command", "optimise"},
       {"scenario", scenario.name},

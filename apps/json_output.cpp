@@ -8,10 +8,6 @@ namespace slvs::cli {
 
 using json = nlohmann::ordered_json;
 
-const char* to_string(PlantKind plant) {
-  return plant == PlantKind::kPlanar ? "planar" : "full_pose";
-}
-
 json json_number(double value) {
   return std::isfinite(value) ? json(value) : json(nullptr);
 }

@@ -9,8 +9,6 @@
 
 namespace slvs::cli {
 
-const char* to_string(PlantKind plant);
-
 // A number, or null when not finite.
 nlohmann::ordered_json json_number(double value);
 // [x0, x1, ...] of an Eigen vector.

@@ -47,7 +47,7 @@ void BM_CertifyDecoupled(benchmark::State& state) {
   for (auto _ : state) cert = certify_box(s, threads);
   const CertifyResult& r = cert.result;
   state.counters["width_fraction"] = s;
-  state.counters["certified"] = r.verdict == "certified" ? 1 : 0;
+  state.counters["certified"] = r.verdict == CertifyVerdict::kCertified ? 1 : 0;
   state.counters["level"] = r.level;
   state.counters["shell_boxes"] = double(r.stats.shell_boxes);
   state.counters["local_boxes"] = double(r.stats.local_boxes);
@@ -72,7 +72,7 @@ void BM_CheckCertificate(benchmark::State& state) {
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   state.counters["width_fraction"] = s;
-  state.counters["certified"] = cert.result.verdict == "certified" ? 1 : 0;
+  state.counters["certified"] = cert.result.verdict == CertifyVerdict::kCertified ? 1 : 0;
   state.counters["passed"] = r.ok ? 1 : 0;
   state.counters["leaves"] = double(r.shell_leaves + r.local_leaves);
   state.counters["evaluations"] = double(r.evaluations);

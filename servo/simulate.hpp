@@ -78,6 +78,9 @@ struct SimulationResult {
 };
 
 enum class PlantKind { kFullPose, kPlanar };
+const char* to_string(PlantKind plant);
+inline constexpr EnumName<PlantKind> kPlantKindNames[] = {{PlantKind::kFullPose, "full_pose"},
+                                                          {PlantKind::kPlanar, "planar"}};
 
 struct SimulationOptions {
   PlantKind plant = PlantKind::kFullPose;

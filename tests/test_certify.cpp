@@ -98,12 +98,12 @@ TEST(CertifyOptions, BadValuesAreRefusedBeforeAnyWork) {
 TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
   auto problem = problem_without_parameters(Cubic{}, interval_box({{-3.0, 3.0}}));
   const CertifyResult r = certify(*problem, known_answer_options(200'000));
-  ASSERT_EQ(r.verdict, "certified") << r.detail;
+  ASSERT_EQ(r.verdict, CertifyVerdict::kCertified) << r.detail;
   EXPECT_GE(r.level, 0.95);
   EXPECT_LT(r.level, 1.0);
   // The falsification found the boundary x = +-1.
   EXPECT_NEAR(r.falsification_bound, 1.0, 1e-6);
-  EXPECT_EQ(r.equilibrium.method, "exact");
+  EXPECT_EQ(r.equilibrium.method, EquilibriumProof::kExact);
   std::printf("cubic: c = %.9f, eps = %.3g, %ld boxes, %ld leaves, %.3f s\n", r.level, r.eps,
               r.stats.shell_boxes, r.stats.leaves, r.stats.seconds_total);
 }
@@ -113,12 +113,12 @@ TEST(CertifyKnownAnswers, CubicRefusesALevelAboveOne) {
   CertifyOptions opt;
   opt.level = 1.1;
   const CertifyResult r = certify(*problem, opt);
-  EXPECT_EQ(r.verdict, "refused");
+  EXPECT_EQ(r.verdict, CertifyVerdict::kRefused);
   EXPECT_NE(r.detail.find("counterexample"), std::string::npos) << r.detail;
   // A level below one is accepted.
   opt.level = 0.9;
   const CertifyResult ok = certify(*problem, opt);
-  EXPECT_EQ(ok.verdict, "certified") << ok.detail;
+  EXPECT_EQ(ok.verdict, CertifyVerdict::kCertified) << ok.detail;
   EXPECT_EQ(ok.level, 0.9);
 }
 
@@ -126,7 +126,7 @@ TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
   const double c_true = 2.66673 * 2.66673;  // 7.1114...
   auto problem = problem_without_parameters(Parrilo{}, interval_box({{-5.0, 5.0}, {-5.0, 5.0}}));
   const CertifyResult r = certify(*problem, known_answer_options(400'000));
-  ASSERT_EQ(r.verdict, "certified") << r.detail;
+  ASSERT_EQ(r.verdict, CertifyVerdict::kCertified) << r.detail;
   // 2.66673 is rounded to 6 digits: allow that rounding above (2 * 5e-6 relative).
   EXPECT_LE(r.level, c_true * (1.0 + 1e-5));
   EXPECT_GE(r.level, 0.98 * c_true);
@@ -179,7 +179,7 @@ void print(const char* name, const ServoCertificate& cert) {
       "%s: %s (%s) c = %.6g, eps = %.3g, falsification bound %.6g, %ld boxes (%ld leaves: "
       "%ld outside, %ld inner, %ld decrease), %ld local, work %ld, %.2f s (falsification %.2f, "
       "local %.2f, b&b %.2f)\n",
-      name, r.verdict.c_str(), r.detail.c_str(), r.level, r.eps, r.falsification_bound,
+      name, to_string(r.verdict), r.detail.c_str(), r.level, r.eps, r.falsification_bound,
       r.stats.shell_boxes, r.stats.leaves, r.stats.outside, r.stats.inner, r.stats.decrease,
       r.stats.local, r.stats.work, cert.seconds, r.stats.seconds_falsification,
       r.stats.seconds_local, r.stats.seconds_branch_and_bound);
@@ -197,10 +197,10 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
 TEST(CertifyServo, DecoupledTaughtUnderCalibrationErrors) {
   const ServoCertificate cert = certify_box(0.1, 10.0, 20'000'000, 0.001);
   print("decoupled [0.9, 1.1] x [-10, 10] px", cert);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  ASSERT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   EXPECT_EQ(cert.result.level, 0.001);
   EXPECT_GT(cert.result.stats.parameter_cells, 100);
-  EXPECT_EQ(cert.result.equilibrium.method, "by_construction");
+  EXPECT_EQ(cert.result.equilibrium.method, EquilibriumProof::kByConstruction);
   // The local tree covers H x P and its leaves are local or outside {V <= eps}.
   EXPECT_GT(cert.result.local.count(BoxVerdict::kLocal), 0);
   EXPECT_EQ(
@@ -215,10 +215,10 @@ TEST(CertifyServo, DecoupledTaughtUnderCalibrationErrors) {
 TEST(CertifyServo, DecoupledTaughtUnderSmallCalibrationErrors) {
   const ServoCertificate cert = certify_box(0.005, 0.5, 2'000'000, 0.008);
   print("decoupled [0.995, 1.005] x [-0.5, 0.5] px", cert);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  ASSERT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   EXPECT_GT(cert.result.level, cert.result.eps);
   EXPECT_LE(cert.result.level, cert.result.falsification_bound);
-  EXPECT_EQ(cert.result.equilibrium.method, "by_construction");
+  EXPECT_EQ(cert.result.equilibrium.method, EquilibriumProof::kByConstruction);
   EXPECT_EQ(cert.result.stats.work_budget, 2'000'000);
   EXPECT_LE(cert.result.stats.work, 2'000'000 + 2 * 32);  // checked once per batch of 32
 }
@@ -241,7 +241,8 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
         Case{"decoupled [0.98, 1.02] x [-2, 2] px, ladder", 0.02, 2.0, 100000}}) {
     const ServoCertificate cert = certify_box(k.focal, k.pixels, 400'000);
     print(k.name, cert);
-    ASSERT_EQ(cert.result.verdict, "certified") << k.name << ": " << cert.result.detail;
+    ASSERT_EQ(cert.result.verdict, CertifyVerdict::kCertified)
+        << k.name << ": " << cert.result.detail;
     EXPECT_GE(cert.result.level, 0.85 * cert.result.falsification_bound) << k.name;
     EXPECT_LE(cert.result.level, cert.result.falsification_bound) << k.name;
     EXPECT_LT(cert.result.stats.shell_boxes, k.max_shell_boxes) << k.name;
@@ -253,7 +254,7 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
 // the run stops there and says so, after the same work on any machine.
 TEST(CertifyServo, TheBudgetBoundsTheLocalCheck) {
   const ServoCertificate cert = certify_box(0.1, 10.0, 200);
-  EXPECT_EQ(cert.result.verdict, "failed");
+  EXPECT_EQ(cert.result.verdict, CertifyVerdict::kFailed);
   EXPECT_NE(cert.result.detail.find("work budget ended in the local stability check"),
             std::string::npos)
       << cert.result.detail;
@@ -275,7 +276,7 @@ TEST(CertifyServo, ResultDoesNotDependOnTheThreadCount) {
         certify_servo(testing::decoupled_taught_scenario(), calibration_box(0.01, 1.0), opt);
     results[t] = cert.result;
     certificates[t] = certificate_json(cert);
-    ASSERT_EQ(results[t].verdict, "certified") << results[t].detail;
+    ASSERT_EQ(results[t].verdict, CertifyVerdict::kCertified) << results[t].detail;
   }
   EXPECT_EQ(certificates[0], certificates[1]);
   EXPECT_EQ(results[1].stats.threads, 2);
@@ -352,7 +353,7 @@ void expect_full_pose_soundness(const ServoCertificate& cert,
 
 TEST(CertifyServo, SoundnessFullPoseSimulationsFromTheCertifiedSet) {
   const ServoCertificate cert = certify_box(0.005, 0.5, 2'000'000, 0.008);
-  ASSERT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  ASSERT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   expect_full_pose_soundness(cert, calibration_box(0.005, 0.5));
 }
 

@@ -172,7 +172,7 @@ json cubic_certificate(double level) {
   const PolynomialCertificate cert = certify_polynomial(
       cubic_field(), Box(Eigen::VectorXd::Constant(1, -3.0), Eigen::VectorXd::Constant(1, 3.0)),
       Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Zero(1), o);
-  EXPECT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   return json::parse(polynomial_certificate_json(cert));
 }
 
@@ -235,7 +235,7 @@ json parrilo_certificate(std::optional<double> level) {
   const PolynomialCertificate cert =
       certify_polynomial(parrilo_field(), Box(Eigen::Vector2d(-5, -5), Eigen::Vector2d(5, 5)),
                          Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2), o);
-  EXPECT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   return json::parse(polynomial_certificate_json(cert));
 }
 
@@ -277,7 +277,7 @@ json servo_certificate(bool with_shell) {
   o.certify.work_budget = 2'000'000;
   const ServoCertificate cert = certify_servo(testing::decoupled_taught_scenario(),
                                               {{ServoParameter::kFxScale, 0.999, 1.001}}, o);
-  EXPECT_EQ(cert.result.verdict, "certified") << cert.result.detail;
+  EXPECT_EQ(cert.result.verdict, CertifyVerdict::kCertified) << cert.result.detail;
   return json::parse(certificate_json(cert));
 }
 

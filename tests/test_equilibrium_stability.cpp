@@ -39,7 +39,7 @@ TEST(Equilibrium, PerfectDecoupledIsTheGoalWithEigenvaluesMinusLambda) {
   const Analysis a = analyse(s);
   ASSERT_TRUE(a.eq.found);
   EXPECT_EQ(a.eq.kind, slvs::EquilibriumKind::kConverged);
-  EXPECT_EQ(a.eq.method, "planar_newton");
+  EXPECT_EQ(a.eq.method, slvs::EquilibriumMethod::kPlanarNewton);
   EXPECT_LT(std::abs(a.eq.tilt_deg), 1e-9);
   EXPECT_LT(std::abs(a.eq.depth_error), 1e-9);
   EXPECT_LT(a.eq.full_pose_screw_norm, 1e-9);
@@ -199,7 +199,7 @@ TEST(Stability, CylinderCurvatureScalesTheTiltGain) {
       ASSERT_TRUE(eq.found) << R;
       EXPECT_EQ(eq.kind, slvs::EquilibriumKind::kConverged);
       const StabilityResult st = local_stability(sys, eq);
-      ASSERT_EQ(st.model, "full_pose");
+      ASSERT_EQ(st.model, slvs::StabilityModel::kFullPose);
       const double kappa = (concave ? -1.0 : 1.0) / R;
       const double predicted = 1.0 + kappa * Z0;
       // Eigenvalues: -1 (depth), -1 (tilt along the axis, no curvature), -(gain across it).

@@ -53,7 +53,7 @@ class CertifyRun {
   void grow_eps(double& good);
   CertifyResult branch_and_bound(double c_run, bool fixed);
   CertifyResult ladder();
-  CertifyResult finish(std::string verdict, std::string detail);
+  CertifyResult finish(CertifyVerdict verdict, std::string detail);
 
   // Work spent: local boxes, shell boxes of every rung, in-search points.
   long work_used() const {
@@ -101,8 +101,8 @@ class CertifyRun {
   double try_deadline_ = kInf;    // a try of the eps growth ends here (in the budget's currency)
 };
 
-CertifyResult CertifyRun::finish(std::string verdict, std::string detail) {
-  res_.verdict = std::move(verdict);
+CertifyResult CertifyRun::finish(CertifyVerdict verdict, std::string detail) {
+  res_.verdict = verdict;
   res_.detail = std::move(detail);
   res_.stats.seconds_total = seconds_since(t0_);
   res_.stats.work = work_used();
@@ -158,12 +158,13 @@ void CertifyRun::falsify() {
 std::optional<CertifyResult> CertifyRun::choose_level() {
   if (opt_.level) {
     c_ = *opt_.level;
-    if (!(c_ > 0.0)) return finish("refused", "the level must be > 0");
+    if (!(c_ > 0.0)) return finish(CertifyVerdict::kRefused, "the level must be > 0");
     if (res_.falsification_bound <= c_)
-      return finish("refused", std::string("a counterexample (") +
-                                   (dec_ && dec_->V <= c_ ? "dV/dt >= 0" : "invalid loop") +
-                                   ") lies inside the level set, at V = " +
-                                   std::to_string(res_.falsification_bound));
+      return finish(
+          CertifyVerdict::kRefused,
+          std::string("a counterexample (") +
+              (dec_ && dec_->V <= c_ ? "dV/dt >= 0" : "invalid loop") +
+              ") lies inside the level set, at V = " + std::to_string(res_.falsification_bound));
   } else {
     if (std::isfinite(res_.falsification_bound)) {
       c_ = res_.falsification_bound * (1.0 - opt_.level_margin);
@@ -240,7 +241,7 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
   if (opt_.eps) {
     eps_ = *opt_.eps;
     if (!(eps_ > 0.0 && (eps_ < c_ || level_set_)) || !local_ok(eps_, opt_.max_local_boxes))
-      return finish(opt_.level ? "refused" : "failed",
+      return finish(opt_.level ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
                     local_timed_out_ ? local_budget_ended()
                                      : "the local stability check fails on the region of V <= eps");
   } else {
@@ -314,7 +315,7 @@ void CertifyRun::grow_eps(double& good) {
 std::optional<CertifyResult> CertifyRun::bisect_eps(double bad, long budget, double& good) {
   const double lo_try = bad * 1e-10;
   if (local_timed_out_ || !local_ok(lo_try, budget))
-    return finish(opt_.level ? "refused" : "failed",
+    return finish(opt_.level ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
                   local_timed_out_
                       ? local_budget_ended()
                       : "local exponential stability could not be proved near the equilibrium");
@@ -329,7 +330,7 @@ std::optional<CertifyResult> CertifyRun::bisect_eps(double bad, long budget, dou
   // Re-prove at the chosen eps with the full box budget (when time is left; local_tree_, H_ and
   // the equilibrium hold the last success, which is at eps = good).
   if (!local_timed_out_ && !local_ok(good, opt_.max_local_boxes) && !local_timed_out_)
-    return finish("failed", "local stability check not reproducible");
+    return finish(CertifyVerdict::kFailed, "local stability check not reproducible");
   return std::nullopt;
 }
 
@@ -453,18 +454,18 @@ bool CertifyRun::ShellSearch::counterexample_at_centre(const Box& b, double vlo)
     return false;
   double v_cex = pt.V;
   Counterexample cx;
-  cx.kind = (!pt.defined || pt.margin <= 0.0) ? "validity" : "decrease";
+  cx.kind = (!pt.defined || pt.margin <= 0.0) ? CounterexampleKind::kValidity : CounterexampleKind::kDecrease;
   cx.z = b.mid(), cx.V = pt.V, cx.Vdot = pt.Vdot, cx.margin = pt.margin;
   if (!fixed_) {
     Falsifier fz(problem, r_.opt_, Box::concat(problem.search_box(), r_.P_));
     fz.floor = r_.eps_;
-    if (auto better = fz.local_search(b.mid(), cx.kind == "decrease", 200))
+    if (auto better = fz.local_search(b.mid(), cx.kind == CounterexampleKind::kDecrease, 200))
       if (better->V < v_cex) cx = *better, v_cex = better->V;
     r_.res_.stats.search_points += fz.points_evaluated;
   }
   r_.res_.counterexamples.push_back(cx);
   cut(v_cex * (1.0 - r_.opt_.level_margin),
-      "a counterexample (" + cx.kind +
+      "a counterexample (" + std::string(to_string(cx.kind)) +
           ") lies inside the level set, at V = " + std::to_string(v_cex));
   return vlo > c_;
 }
@@ -536,12 +537,13 @@ CertifyResult CertifyRun::ShellSearch::conclude() {
   res.stats.timed_out = timed_out_;
   if (!refusal_.empty()) {
     res.level = c_;
-    return r_.finish("refused", refusal_);
+    return r_.finish(CertifyVerdict::kRefused, refusal_);
   }
   if (timed_out_) {
     if (fixed_) {
       res.level = c_;
-      return r_.finish("refused", "the " + r_.budget_name_ + " ended before the level was proved");
+      return r_.finish(CertifyVerdict::kRefused,
+                       "the " + r_.budget_name_ + " ended before the level was proved");
     }
     // Pending boxes become outside leaves under the smallest of their V bounds.
     while (!queue_.empty()) {
@@ -556,7 +558,7 @@ CertifyResult CertifyRun::ShellSearch::conclude() {
   res.level = c_;
   res.shell = tree_.partition(r_.root_);
   if (!r_.level_set_ && (!(c_ > r_.eps_) || !(r_.V_H_ < c_)))
-    return r_.finish(fixed_ ? "refused" : "failed",
+    return r_.finish(fixed_ ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
                      "the level fell to the local region (c = " + std::to_string(c_) +
                          ", eps = " + std::to_string(r_.eps_) + ")");
   // (Boxes were only marked outside against the current c, which only decreased, so every
@@ -570,7 +572,7 @@ CertifyResult CertifyRun::ShellSearch::conclude() {
   }
   res.stats.local = res.local.count(BoxVerdict::kLocal);
   return r_.finish(
-      "certified",
+      CertifyVerdict::kCertified,
       timed_out_ ? r_.budget_name_ + " reached: level lowered to the pending boxes" : "");
 }
 
@@ -624,14 +626,14 @@ CertifyResult CertifyRun::ladder() {
   std::string stop;
   if (level_set_) {  // {V <= eps}, proved by the local check alone
     best = branch_and_bound(eps_, true);
-    have = best.verdict == "certified";
+    have = best.verdict == CertifyVerdict::kCertified;
   }
   for (const double f : kLadder) {
     const double ck = f * c_;
     if (!(ck > eps_) || !(V_H_ < ck)) continue;
     if (cost_now() > budget_total_) break;
     CertifyResult r = branch_and_bound(ck, true);
-    if (r.verdict != "certified") {
+    if (r.verdict != CertifyVerdict::kCertified) {
       stop = "the level " + std::to_string(ck) + " was refused: " + r.detail;
       break;
     }
@@ -640,16 +642,16 @@ CertifyResult CertifyRun::ladder() {
   }
   if (stop.empty() && cost_now() < budget_total_) {
     CertifyResult r = branch_and_bound(c_, false);
-    if (r.verdict == "certified" && (!have || r.level > best.level)) {
+    if (r.verdict == CertifyVerdict::kCertified && (!have || r.level > best.level)) {
       best = std::move(r);
       have = true;
-    } else if (r.verdict != "certified") {
+    } else if (r.verdict != CertifyVerdict::kCertified) {
       stop = "the starting level " + std::to_string(c_) + " failed: " + r.detail;
     }
   }
   if (!have) {
     res_.level = 0.0;
-    return finish("failed", "no level of the ladder was certified (" + stop + ")");
+    return finish(CertifyVerdict::kFailed, "no level of the ladder was certified (" + stop + ")");
   }
   best.detail = "the largest certified level of a ladder" + (stop.empty() ? "" : "; " + stop);
   best.counterexamples = res_.counterexamples;
@@ -661,7 +663,7 @@ CertifyResult CertifyRun::ladder() {
 CertifyResult CertifyRun::run() {
   make_workers();
   if (const std::string f = rounding_failure(); !f.empty()) {
-    res_.verdict = "failed";
+    res_.verdict = CertifyVerdict::kFailed;
     res_.detail = "rounding: " + f + "; nothing was certified";
     return res_;
   }
@@ -675,6 +677,16 @@ CertifyResult CertifyRun::run() {
 }
 
 }  // namespace
+
+const char* to_string(CertifyVerdict verdict) {
+  return name_in(kCertifyVerdictNames, verdict);
+}
+const char* to_string(CounterexampleKind kind) {
+  return name_in(kCounterexampleKindNames, kind);
+}
+const char* to_string(EquilibriumProof proof) {
+  return name_in(kEquilibriumProofNames, proof);
+}
 
 void check_certify_options(const CertifyOptions& o) {
   if (!(o.budget_seconds > 0.0) || !std::isfinite(o.budget_seconds))

@@ -44,6 +44,8 @@
 // evaluation order passes too.
 #pragma once
 
+#include <slvs/model/enum_names.hpp>
+
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -99,6 +101,15 @@ struct PartitionTree {
   long count(BoxVerdict verdict) const;
 };
 
+// How the equilibrium x*(p) of a problem is known: exact (given), by_construction (taught s*:
+// the desired state for every p), krawczyk (an interval Newton proof).
+enum class EquilibriumProof { kExact, kByConstruction, kKrawczyk };
+const char* to_string(EquilibriumProof proof);
+inline constexpr EnumName<EquilibriumProof> kEquilibriumProofNames[] = {
+    {EquilibriumProof::kExact, "exact"},
+    {EquilibriumProof::kByConstruction, "by_construction"},
+    {EquilibriumProof::kKrawczyk, "krawczyk"}};
+
 // What a certification problem provides. z = (x, p), x first (n states, m parameters).
 class CertificationProblem {
  public:
@@ -145,7 +156,7 @@ class CertificationProblem {
   virtual Point point(const Eigen::VectorXd& z) = 0;
   struct Equilibrium {
     bool proved = false;
-    std::string method;  // "exact", "by_construction", "krawczyk"
+    EquilibriumProof method = EquilibriumProof::kExact;
     std::string detail;
     Box box;  // states: holds x*(p) for every p
   };
@@ -210,8 +221,14 @@ struct CertifyOptions {
   std::function<void(const std::string&)> progress;
 };
 
+// Where a counterexample fails: decrease (dV/dt >= 0) or validity (the loop is invalid there).
+enum class CounterexampleKind { kDecrease, kValidity };
+const char* to_string(CounterexampleKind kind);
+inline constexpr EnumName<CounterexampleKind> kCounterexampleKindNames[] = {
+    {CounterexampleKind::kDecrease, "decrease"}, {CounterexampleKind::kValidity, "validity"}};
+
 struct Counterexample {
-  std::string kind;  // "decrease" (dV/dt >= 0) or "validity" (the loop is invalid there)
+  CounterexampleKind kind = CounterexampleKind::kDecrease;
   Eigen::VectorXd z;
   double V = 0.0, Vdot = 0.0, margin = 0.0;
 };
@@ -233,8 +250,16 @@ struct CertifyStats {
   int threads = 1, batch = 1;  // of the branch and bound
 };
 
+// How a certification ended: certified; refused (a fixed level that failed); failed.
+enum class CertifyVerdict { kCertified, kRefused, kFailed };
+const char* to_string(CertifyVerdict verdict);
+inline constexpr EnumName<CertifyVerdict> kCertifyVerdictNames[] = {
+    {CertifyVerdict::kCertified, "certified"},
+    {CertifyVerdict::kRefused, "refused"},
+    {CertifyVerdict::kFailed, "failed"}};
+
 struct CertifyResult {
-  std::string verdict;  // "certified", "refused" (the fixed level), "failed"
+  CertifyVerdict verdict = CertifyVerdict::kFailed;
   std::string detail;
   double level = 0.0;  // c
   double eps = 0.0;

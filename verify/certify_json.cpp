@@ -36,22 +36,25 @@ json tree(const PartitionTree& t) {
 
 void put_head(json& out, const CertifyResult& r) {
   out["format"] = "slvs-certificate-1";
-  out["verdict"] = r.verdict;
+  out["verdict"] = to_string(r.verdict);
   out["detail"] = r.detail;
 }
 
 void put_result(json& out, const CertifyResult& r) {
   json cex = json::array();
   for (const auto& c : r.counterexamples)
-    cex.push_back(
-        {{"kind", c.kind}, {"z", vec(c.z)}, {"V", c.V}, {"Vdot", c.Vdot}, {"margin", c.margin}});
+    cex.push_back({{"kind", to_string(c.kind)},
+                   {"z", vec(c.z)},
+                   {"V", c.V},
+                   {"Vdot", c.Vdot},
+                   {"margin", c.margin}});
   out["level"] = r.level;
   out["eps"] = r.eps;
   out["initial_level"] = r.initial_level;
   out["falsification_bound"] =
       std::isfinite(r.falsification_bound) ? json(r.falsification_bound) : json(nullptr);
   out["counterexamples"] = cex;
-  out["equilibrium"] = {{"method", r.equilibrium.method},
+  out["equilibrium"] = {{"method", to_string(r.equilibrium.method)},
                         {"detail", r.equilibrium.detail},
                         {"box", r.equilibrium.box.dim() ? box(r.equilibrium.box) : json(nullptr)}};
   out["shell"] = r.shell.preorder.empty() ? json(nullptr) : tree(r.shell);

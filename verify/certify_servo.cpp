@@ -266,7 +266,7 @@ CertificationProblem::Equilibrium ServoCertificationProblem::equilibrium(const B
   if (model_.taught()) {
     const Eigen::Vector3d& xd = model_.desired_plane();
     e.box = Box(xd, xd);
-    e.method = "by_construction";
+    e.method = EquilibriumProof::kByConstruction;
     e.detail = "s* taught: e(x_d; p) = 0, hence dx/dt = 0, for every p";
     e.proved = H.contains(e.box);
     if (!e.proved) e.detail = "the desired plane lies outside the local region";
@@ -293,7 +293,7 @@ CertificationProblem::Equilibrium ServoCertificationProblem::equilibrium(const B
     if (!H.contains(X)) break;
     if (krawczyk(fb, jb, J0, X, region.tail(param_dim()))) {
       e.proved = true;
-      e.method = "krawczyk";
+      e.method = EquilibriumProof::kKrawczyk;
       e.box = X;
       e.detail = "a unique zero of dx/dt in the box for every p (Krawczyk)";
       return e;

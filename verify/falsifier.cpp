@@ -44,7 +44,7 @@ std::optional<Counterexample> Falsifier::local_search(const Eigen::VectorXd& z0,
   }
   if (!r.feasible) return std::nullopt;
   Counterexample c;
-  c.kind = decrease ? "decrease" : "validity";
+  c.kind = decrease ? CounterexampleKind::kDecrease : CounterexampleKind::kValidity;
   c.z = Eigen::Map<const Eigen::VectorXd>(r.x.data(), D);
   const CertificationProblem::Point pt = problem.point(c.z);
   c.V = pt.V, c.Vdot = pt.Vdot, c.margin = pt.margin;

@@ -95,7 +95,7 @@ CertificationProblem::Equilibrium VectorFieldProblem::equilibrium(const Box& reg
   for (int i = 0; i < n; ++i) zero = zero && f(i).lower() == 0.0 && f(i).upper() == 0.0;
   if (zero) {
     e.proved = true;
-    e.method = "exact";
+    e.method = EquilibriumProof::kExact;
     e.detail = "f(center; P) = [0, 0]";
     return e;
   }
@@ -120,7 +120,7 @@ CertificationProblem::Equilibrium VectorFieldProblem::equilibrium(const Box& reg
     if (!region.head(n).contains(X)) break;
     if (krawczyk(fb, jb, J0, X, region.tail(m))) {
       e.proved = true;
-      e.method = "krawczyk";
+      e.method = EquilibriumProof::kKrawczyk;
       e.box = X;
       return e;
     }

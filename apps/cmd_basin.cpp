@@ -31,12 +31,8 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-struct BasinCli {
-  ScenarioInput input;
+struct BasinCli : PointStudyCli {
   std::vector<std::string> grids;
-  std::vector<std::string> params;
-  OutputOption out;
-  bool no_plot = false;
   BasinOptions options;  // --full-pose, --threads, --resume, --quiet bound here
 };
 
@@ -106,19 +102,15 @@ const Command<BasinCli> kBasin(
     "classify each start (converged, stalled, spot_lost, diverged, time_limit); writes "
     "basin.csv, summary.json, scenario.toml, basin.png",
     [](CLI::App* sub, BasinCli* cli) {
-      add_scenario_input(*sub, cli->input);
+      add_point_study_options(*sub, *cli, cli->options.run, "basin",
+                              "Also vary a numeric scenario key (grid)");
       add_repeated_option(
           *sub, "--grid", cli->grids,
           "Start grid axis: tilt_x, tilt_y (deg, default -80:80:33 each) or depth (m, "
           "default: the scenario's initial depth)",
           "AXIS=LO:HI:N");
-      add_repeated_option(*sub, "--param", cli->params, "Also vary a numeric scenario key (grid)",
-                          "KEY=LO:HI:N");
-      add_out_option(*sub, cli->out, "results/<scenario name>-basin");
-      add_point_run_options(*sub, cli->options.run);
       sub->add_flag("--full-pose", cli->options.full_pose,
                     "Simulate the full camera pose even where the reduced planar model applies");
-      add_no_plot_flag(*sub, cli->no_plot, "basin.png");
     },
     [](BasinCli* cli) { return run_reporting_on_root([&] { return run(*cli); }); });
 

@@ -4,6 +4,7 @@
 
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "command_options.hpp"
 #include "command_registry.hpp"
 #include "simulation_study.hpp"
 
@@ -12,7 +13,7 @@ namespace {
 
 struct DemoCli {
   std::vector<std::string> overrides;
-  std::string out = "results/demo";
+  OutputOption out;
 };
 
 const Command<DemoCli> kDemo(
@@ -20,15 +21,14 @@ const Command<DemoCli> kDemo(
     "Simulate the embedded default scenario (scenarios/default.toml) and write trajectory.csv, "
     "summary.json, scenario.toml and plot.png",
     [](CLI::App* sub, DemoCli* cli) {
-      sub->add_option("--out", cli->out, "Output directory (replaced on success)")
-          ->type_name("DIR")
-          ->default_str("results/demo");
+      add_out_option(*sub, cli->out, "results/demo");
       add_set_option(*sub, cli->overrides);
     },
     [](DemoCli* cli) {
       const Scenario scenario =
           parse_scenario(default_scenario_toml(), cli->overrides, "default scenario");
-      return run_simulation_study(scenario, cli->out, PlantKind::kFullPose, true, "demo");
+      return run_simulation_study(scenario, cli->out.or_default("results/demo"),
+                                  PlantKind::kFullPose, true, "demo");
     });
 
 }  // namespace

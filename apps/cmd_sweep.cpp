@@ -32,12 +32,8 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-struct SweepCli {
-  ScenarioInput input;
-  std::vector<std::string> params;
-  OutputOption out;
+struct SweepCli : PointStudyCli {
   long samples = 0;
-  bool no_plot = false;
   SweepOptions options;  // --seed, --threads, --resume, --quiet bound here
   CLI::Option* samples_option = nullptr;
   CLI::Option* seed_option = nullptr;
@@ -104,14 +100,12 @@ const Command<SweepCli> kSweep(
     "sample) over numeric scenario keys; writes sweep.csv, summary.json, scenario.toml, "
     "sweep.png",
     [](CLI::App* sub, SweepCli* cli) {
-      add_scenario_input(*sub, cli->input);
-      add_repeated_option(
-          *sub, "--param", cli->params,
+      add_point_study_options(
+          *sub, *cli, cli->options.run, "sweep",
           "Swept key and range: N values from LO to HI (grid; several --param make the "
           "Cartesian product, the last varying fastest), or KEY=LO:HI with --samples; "
           "KEY is any numeric scenario key, e.g. controller.gain, "
-          "errors.sensor_rotation_deg[1]",
-          "KEY=LO:HI:N");
+          "errors.sensor_rotation_deg[1]");
       cli->samples_option =
           sub->add_option(
                  "--samples", cli->samples,
@@ -122,9 +116,6 @@ const Command<SweepCli> kSweep(
                                          "Monte Carlo seed (default 0): point i depends only on "
                                          "(seed, i)")
                              ->type_name("S");
-      add_out_option(*sub, cli->out, "results/<scenario name>-sweep");
-      add_point_run_options(*sub, cli->options.run);
-      add_no_plot_flag(*sub, cli->no_plot, "sweep.png");
     },
     [](SweepCli* cli) { return run_reporting_on_root([&] { return run(*cli); }); });
 

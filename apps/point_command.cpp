@@ -3,6 +3,7 @@
 
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "command_registry.hpp"
 #include "json_output.hpp"
 
 namespace slvs::cli {
@@ -19,6 +20,15 @@ void add_point_run_options(CLI::App& command, PointRunOptions& run) {
                    "Continue an interrupted run from its journal DIR.partial/ (same arguments)");
   command.add_flag_callback(
       "--quiet", [&run] { run.progress = false; }, "No progress lines on stderr");
+}
+
+void add_point_study_options(CLI::App& command, PointStudyCli& cli, PointRunOptions& run,
+                             const std::string& command_name, const std::string& param_help) {
+  add_scenario_input(command, cli.input);
+  add_repeated_option(command, "--param", cli.params, param_help, "KEY=LO:HI:N");
+  add_out_option(command, cli.out, "results/<scenario name>-" + command_name);
+  add_point_run_options(command, run);
+  add_no_plot_flag(command, cli.no_plot, command_name + ".png");
 }
 
 namespace {

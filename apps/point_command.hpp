@@ -23,6 +23,18 @@ namespace slvs::cli {
 // progress on stderr), bound into `run`.
 void add_point_run_options(CLI::App& command, PointRunOptions& run);
 
+// What the command lines of sweep and basin share.
+struct PointStudyCli {
+  ScenarioInput input;
+  std::vector<std::string> params;  // --param KEY=LO:HI:N ...
+  OutputOption out;
+  bool no_plot = false;
+};
+// --scenario, --set, --param (with `param_help`), --out (default results/<scenario
+// name>-<command>), the run options into `run`, --no-plot (<command>.png).
+void add_point_study_options(CLI::App& command, PointStudyCli& cli, PointRunOptions& run,
+                             const std::string& command_name, const std::string& param_help);
+
 // Runs `command`; under MPI, an error on a rank other than 0 is left to rank 0 to report (every
 // rank sees the same input errors; errors while computing are shared between the ranks): that
 // rank exits 2 silently.

@@ -206,30 +206,31 @@ MatX<T> area_angles_jacobian(const Constants& c, const ImagePoints<T>& p, const 
   return J;
 }
 
-template <class T>
-VecX<T> feature_values(const Constants& c, const ImagePoints<T>& p, const T& a_star) {
+// area_angles() for the area_angles set (a* a scalar of the evaluation), other(f) for the others.
+template <class R, class AreaAngles, class Other>
+R on_feature_set(const Constants& c, const AreaAngles& area_angles, const Other& other) {
   return std::visit(
-      [&](const auto& f) -> VecX<T> {
-        using F = std::decay_t<decltype(f)>;
-        if constexpr (std::is_same_v<F, AreaAnglesFeatures>)
-          return area_angles_value<T>(c, p, a_star);
+      [&](const auto& f) -> R {
+        if constexpr (std::is_same_v<std::decay_t<decltype(f)>, AreaAnglesFeatures>)
+          return area_angles();
         else
-          return f.template value<T>(p);
+          return other(f);
       },
       *c.features);
 }
 
 template <class T>
+VecX<T> feature_values(const Constants& c, const ImagePoints<T>& p, const T& a_star) {
+  return on_feature_set<VecX<T>>(
+      c, [&] { return area_angles_value<T>(c, p, a_star); },
+      [&](const auto& f) { return f.template value<T>(p); });
+}
+
+template <class T>
 MatX<T> feature_jacobians(const Constants& c, const ImagePoints<T>& p, const T& a_star) {
-  return std::visit(
-      [&](const auto& f) -> MatX<T> {
-        using F = std::decay_t<decltype(f)>;
-        if constexpr (std::is_same_v<F, AreaAnglesFeatures>)
-          return area_angles_jacobian<T>(c, p, a_star);
-        else
-          return f.template jacobian<T>(p);
-      },
-      *c.features);
+  return on_feature_set<MatX<T>>(
+      c, [&] { return area_angles_jacobian<T>(c, p, a_star); },
+      [&](const auto& f) { return f.template jacobian<T>(p); });
 }
 
 // The controller's L_hat at measured points (model_interaction's construction: triangulation on
@@ -278,31 +279,26 @@ MatX<T> solve(const MatX<T>& A, const MatX<T>& B) {
       return X;
     }
     const Eigen::MatrixXd Y = lu.inverse();
-    MatX<T> M(n, n), R(n, r);
+    // W = Y [A B], then elimination on W's first n columns, carried to the last r.
+    MatX<T> W(n, n + r);
     for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
+      for (int j = 0; j < n + r; ++j) {
         T s(0.0);
-        for (int k = 0; k < n; ++k) s += A(k, j) * Y(i, k);
-        M(i, j) = s;
-      }
-      for (int j = 0; j < r; ++j) {
-        T s(0.0);
-        for (int k = 0; k < n; ++k) s += B(k, j) * Y(i, k);
-        R(i, j) = s;
+        for (int k = 0; k < n; ++k) s += (j < n ? A(k, j) : B(k, j - n)) * Y(i, k);
+        W(i, j) = s;
       }
     }
     for (int k = 0; k < n; ++k) {
       for (int i = k + 1; i < n; ++i) {
-        const T factor = M(i, k) / M(k, k);
-        for (int j = k + 1; j < n; ++j) M(i, j) -= factor * M(k, j);
-        for (int j = 0; j < r; ++j) R(i, j) -= factor * R(k, j);
+        const T factor = W(i, k) / W(k, k);
+        for (int j = k + 1; j < n + r; ++j) W(i, j) -= factor * W(k, j);
       }
     }
     for (int k = n - 1; k >= 0; --k) {
       for (int j = 0; j < r; ++j) {
-        T s = R(k, j);
-        for (int l = k + 1; l < n; ++l) s -= M(k, l) * X(l, j);
-        X(k, j) = s / M(k, k);
+        T s = W(k, n + j);
+        for (int l = k + 1; l < n; ++l) s -= W(k, l) * X(l, j);
+        X(k, j) = s / W(k, k);
       }
     }
     return X;

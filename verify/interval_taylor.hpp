@@ -21,6 +21,7 @@
 // bound is computed in I's arithmetic.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,27 @@ I symmetric_sum(const std::array<I, N>& g) {
     return I(-s.upper(), s.upper());
   }
 }
+// A first- or second-order model (c, g, ...) of z_k over `range`: c = the midpoint, g_k = a
+// half-width covering the range; k outside [0, N): the constant range.
+template <class Model, class I>
+Model variable_model(const I& range, int k) {
+  Model u;
+  const double m = range.mid();
+  const double h = std::max((I(range.upper()) - I(m)).upper(), (I(m) - I(range.lower())).upper());
+  u.c = I(m);
+  if (k >= 0 && k < int(u.g.size()))
+    u.g[k] = I(h);
+  else
+    u.c = range;
+  return u;
+}
+// The whole line (an undefined value).
+template <class Model>
+Model whole_model() {
+  Model u;
+  u.c = Model::FI::whole();
+  return u;
+}
 template <class I>
 void mark_undefined(const char* why) {
   if constexpr (std::is_same_v<I, FastInterval>)
@@ -69,26 +91,11 @@ class TaylorModel {
   TaylorModel(int v) : c(double(v)), r(0.0) { g.fill(FI(0.0)); }  // NOLINT
   TaylorModel(const FI& v) : c(v), r(0.0) { g.fill(FI(0.0)); }    // NOLINT: a constant interval
 
-  // z_k over `range`: c = midpoint, g_k = a half-width covering the range.
+  // z_k over `range`; the whole line (taylor_detail).
   static TaylorModel variable(const FI& range, int k) {
-    TaylorModel u;
-    const double m = range.mid();
-    const double h =
-        std::max((FI(range.upper()) - FI(m)).upper(), (FI(m) - FI(range.lower())).upper());
-    u.c = FI(m);
-    if (k >= 0 && k < N)
-      u.g[k] = FI(h);
-    else
-      u.c = range;
-    return u;
+    return taylor_detail::variable_model<TaylorModel>(range, k);
   }
-
-  // The whole line (an undefined value).
-  static TaylorModel whole() {
-    TaylorModel u;
-    u.c = FI::whole();
-    return u;
-  }
+  static TaylorModel whole() { return taylor_detail::whole_model<TaylorModel>(); }
 
   // Sum of |g_k| (an upper bound), as [-s, s].
   FI linear_bound() const { return taylor_detail::symmetric_sum(g); }

@@ -46,25 +46,11 @@ class TaylorModel2 {
   TaylorModel2(int v) : c(double(v)), r(0.0) { clear(); }  // NOLINT
   TaylorModel2(const FI& v) : c(v), r(0.0) { clear(); }    // NOLINT: a constant interval
 
-  // z_k over `range`: c = midpoint, g_k = a half-width covering the range.
+  // z_k over `range`; the whole line (taylor_detail).
   static TaylorModel2 variable(const FI& range, int k) {
-    TaylorModel2 u;
-    const double m = range.mid();
-    const double w =
-        std::max((FI(range.upper()) - FI(m)).upper(), (FI(m) - FI(range.lower())).upper());
-    u.c = FI(m);
-    if (k >= 0 && k < N)
-      u.g[k] = FI(w);
-    else
-      u.c = range;
-    return u;
+    return taylor_detail::variable_model<TaylorModel2>(range, k);
   }
-
-  static TaylorModel2 whole() {
-    TaylorModel2 u;
-    u.c = FI::whole();
-    return u;
-  }
+  static TaylorModel2 whole() { return taylor_detail::whole_model<TaylorModel2>(); }
 
   bool is_constant() const {
     if (!zero(r)) return false;

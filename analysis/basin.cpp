@@ -76,6 +76,24 @@ BasinClass basin_class(const ServoSystem& sys, const SimulationResult& sim,
   return BasinClass::kTimeLimit;
 }
 
+void set_basin_grid(BasinOptions& o, const std::vector<std::string>& texts) {
+  std::set<std::string> seen;
+  for (const std::string& text : texts) {
+    const ParamRange r = parse_param_range(text, "--grid", true);
+    if (!seen.insert(r.key).second)
+      throw AnalysisError("--grid '" + text + "': " + r.key + " given twice");
+    if (r.key == "tilt_x")
+      o.tilt_x = r;
+    else if (r.key == "tilt_y")
+      o.tilt_y = r;
+    else if (r.key == "depth")
+      o.depth = r;
+    else
+      throw AnalysisError("--grid '" + text + "': unknown axis '" + r.key +
+                          "' (expected one of: tilt_x, tilt_y, depth; other keys go in --param)");
+  }
+}
+
 BasinSetup prepare_basin(const Scenario& base, const BasinOptions& o) {
   check_range(o.tilt_x, "--grid");
   check_range(o.tilt_y, "--grid");

@@ -105,6 +105,10 @@ struct BasinSetup {
   std::vector<ScenarioKey> keys;  // the params' keys, resolved once
 };
 
+// Sets the start grid from `slvs basin --grid AXIS=LO:HI:N` texts: AXIS one of tilt_x, tilt_y
+// (degrees), depth (m), each at most once. Throws AnalysisError naming the text.
+void set_basin_grid(BasinOptions& options, const std::vector<std::string>& grid_texts);
+
 // Checks the options (tilt and depth ranges, depth > 0, keys numeric in `base`, no key twice),
 // builds the base system (ServoError / ScenarioError when it cannot run) and the axes.
 // Throws AnalysisError for bad options.

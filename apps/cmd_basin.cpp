@@ -9,7 +9,6 @@
 // results/<scenario name>-basin) at the end; journal and MPI as for slvs sweep.
 #include <iostream>
 #include <memory>
-#include <set>
 
 #include <slvs/analysis/basin.hpp>
 #include <slvs/io/output_files.hpp>
@@ -43,21 +42,7 @@ json range_json(const ParamRange& r) {
 int run(BasinCli& cli) {
   const Scenario base = cli.input.load();
   BasinOptions& options = cli.options;
-  std::set<std::string> seen;
-  for (const std::string& text : cli.grids) {
-    ParamRange r = parse_param_range(text, "--grid", true);
-    if (!seen.insert(r.key).second)
-      throw AnalysisError("--grid '" + text + "': " + r.key + " given twice");
-    if (r.key == "tilt_x")
-      options.tilt_x = r;
-    else if (r.key == "tilt_y")
-      options.tilt_y = r;
-    else if (r.key == "depth")
-      options.depth = r;
-    else
-      throw AnalysisError("--grid '" + text + "': unknown axis '" + r.key +
-                          "' (expected one of: tilt_x, tilt_y, depth; other keys go in --param)");
-  }
+  set_basin_grid(options, cli.grids);
   for (const std::string& text : cli.params)
     options.params.push_back(parse_param_range(text, "--param", true));
   (void)prepare_basin(base, options);  // every input error before any output

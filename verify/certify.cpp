@@ -2,8 +2,6 @@
 // (certify_search.hpp holds their machinery). Compiled with -frounding-math.
 #include <slvs/verify/certify.hpp>
 
-#include <slvs/parallel/analysis_error.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -454,7 +452,8 @@ bool CertifyRun::ShellSearch::counterexample_at_centre(const Box& b, double vlo)
     return false;
   double v_cex = pt.V;
   Counterexample cx;
-  cx.kind = (!pt.defined || pt.margin <= 0.0) ? CounterexampleKind::kValidity : CounterexampleKind::kDecrease;
+  cx.kind = (!pt.defined || pt.margin <= 0.0) ? CounterexampleKind::kValidity
+                                              : CounterexampleKind::kDecrease;
   cx.z = b.mid(), cx.V = pt.V, cx.Vdot = pt.Vdot, cx.margin = pt.margin;
   if (!fixed_) {
     Falsifier fz(problem, r_.opt_, Box::concat(problem.search_box(), r_.P_));
@@ -677,27 +676,6 @@ CertifyResult CertifyRun::run() {
 }
 
 }  // namespace
-
-const char* to_string(CertifyVerdict verdict) {
-  return name_in(kCertifyVerdictNames, verdict);
-}
-const char* to_string(CounterexampleKind kind) {
-  return name_in(kCounterexampleKindNames, kind);
-}
-const char* to_string(EquilibriumProof proof) {
-  return name_in(kEquilibriumProofNames, proof);
-}
-
-void check_certify_options(const CertifyOptions& o) {
-  if (!(o.budget_seconds > 0.0) || !std::isfinite(o.budget_seconds))
-    throw AnalysisError("--budget: must be a positive number of seconds");
-  if (o.work_budget < 0) throw AnalysisError("--max-boxes: must be > 0");
-  if (o.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
-  if (o.level && (!(*o.level > 0.0) || !std::isfinite(*o.level)))
-    throw AnalysisError("--level: must be > 0");
-  if (o.eps && (!(*o.eps > 0.0) || !std::isfinite(*o.eps)))
-    throw AnalysisError("--eps: must be > 0");
-}
 
 CertifyResult certify(CertificationProblem& problem, const CertifyOptions& opt) {
   check_certify_options(opt);

@@ -1,0 +1,32 @@
+// The names of the certifier's vocabularies and the check of the options a user sets
+// (certify.hpp).
+#include <slvs/verify/certify.hpp>
+
+#include <cmath>
+
+#include <slvs/parallel/analysis_error.hpp>
+
+namespace slvs::inline verify {
+
+const char* to_string(CertifyVerdict verdict) {
+  return name_in(kCertifyVerdictNames, verdict);
+}
+const char* to_string(CounterexampleKind kind) {
+  return name_in(kCounterexampleKindNames, kind);
+}
+const char* to_string(EquilibriumProof proof) {
+  return name_in(kEquilibriumProofNames, proof);
+}
+
+void check_certify_options(const CertifyOptions& o) {
+  if (!(o.budget_seconds > 0.0) || !std::isfinite(o.budget_seconds))
+    throw AnalysisError("--budget: must be a positive number of seconds");
+  if (o.work_budget < 0) throw AnalysisError("--max-boxes: must be > 0");
+  if (o.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
+  if (o.level && (!(*o.level > 0.0) || !std::isfinite(*o.level)))
+    throw AnalysisError("--level: must be > 0");
+  if (o.eps && (!(*o.eps > 0.0) || !std::isfinite(*o.eps)))
+    throw AnalysisError("--eps: must be > 0");
+}
+
+}  // namespace slvs::inline verify

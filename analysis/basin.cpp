@@ -286,10 +286,7 @@ BasinResult run_basin(const Scenario& base, const BasinOptions& options) {
 }
 
 std::string basin_csv(const BasinResult& result) {
-  std::vector<std::string> rows;
-  for (const BasinPoint& p : result.points)
-    rows.push_back(std::to_string(p.index) + ',' + basin_cells(p));
-  return csv_document(result.columns, rows);
+  return point_csv(result, basin_cells);
 }
 
 }  // namespace slvs::inline analysis

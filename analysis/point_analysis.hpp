@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <slvs/analysis/point_cells.hpp>
+#include <slvs/io/csv.hpp>
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario.hpp>
 
@@ -47,6 +48,15 @@ auto run_point_records(std::size_t size, PointRunOptions run, const std::string&
   statistics = run_points(
       size, [&](std::size_t i) { return cells(compute(i)); }, run);
   return records_from_rows(statistics, parse);
+}
+
+// The CSV document of a result: its columns, then "<index>,<cells(point)>" for every point.
+template <class Point, class Cells>
+std::string point_csv(const PointResults<Point>& result, Cells cells) {
+  std::vector<std::string> rows;
+  rows.reserve(result.points.size());
+  for (const Point& p : result.points) rows.push_back(std::to_string(p.index) + ',' + cells(p));
+  return csv_document(result.columns, rows);
 }
 
 }  // namespace slvs::inline analysis

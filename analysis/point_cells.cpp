@@ -42,7 +42,6 @@ double CellReader::number() {
   const std::string& cell = next();
   if (cell.empty()) fail("expected a number, got an empty cell");
   char* end = nullptr;
-  errno = 0;
   const double v = std::strtod(cell.c_str(), &end);
   if (end != cell.c_str() + cell.size()) fail("expected a number, got '" + cell + "'");
   return v;

@@ -9,7 +9,6 @@
 #include <slvs/servo/trajectory_io.hpp>
 
 namespace slvs::inline analysis {
-namespace {}  // namespace
 
 void check_sweep_options(const Scenario& base, const SweepOptions& o) {
   if (o.params.empty())
@@ -241,10 +240,7 @@ SweepResult run_sweep(const Scenario& base, const SweepOptions& options) {
 }
 
 std::string sweep_csv(const SweepResult& result) {
-  std::vector<std::string> rows;
-  for (const SweepRecord& r : result.points)
-    rows.push_back(std::to_string(r.index) + ',' + sweep_cells(r));
-  return csv_document(result.columns, rows);
+  return point_csv(result, sweep_cells);
 }
 
 }  // namespace slvs::inline analysis

@@ -50,7 +50,6 @@ int run(BasinCli& cli) {
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-basin");
   CommandOutputs::probe(out, "basin");
   options.run.journal_dir = journal_directory_for(out);
-  options.run.label = "basin";
 
   const BasinResult result = run_basin(base, options);
   if (!result.run.root) return 0;

@@ -41,14 +41,12 @@ struct CertifyCli {
   ScenarioInput input;
   std::vector<std::string> params;
   std::string lyapunov = "quadratic";
-  double level = 0.0;
   OutputOption out;
   int slice_points = 15;
   bool no_plot = false;
   bool quiet = false;
-  CLI::Option* level_option = nullptr;
-  // --improve, --budget, --max-boxes, --threads bound here (checked by check_certify_options);
-  // threads default to 0, all cores.
+  // --improve, --budget, --max-boxes, --level, --threads bound here (checked by
+  // check_certify_options); threads default to 0, all cores.
   ServoCertifyOptions options = [] {
     ServoCertifyOptions o;
     o.certify.threads = 0;
@@ -135,7 +133,6 @@ int run(const CertifyCli& cli) {
   if (!kind)
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
   options.kind = *kind;
-  if (cli.level_option->count() > 0) options.certify.level = cli.level;
   check_certify_options(options.certify);
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
   CommandOutputs::probe(out, "certify");
@@ -226,10 +223,9 @@ const Command<CertifyCli> kCertify(
                       "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
           ->type_name("quadratic|error");
       add_budget_options(*sub, cli->options.certify);
-      cli->level_option =
-          sub->add_option("--level", cli->level,
-                          "Certify this level c (refused if anything fails) instead of the largest")
-              ->type_name("C");
+      sub->add_option("--level", cli->options.certify.level,
+                      "Certify this level c (refused if anything fails) instead of the largest")
+          ->type_name("C");
       sub->add_option("--threads", cli->options.certify.threads,
                       "Threads of the branch and bound (default 0: all cores; the result does not "
                       "depend on it)")
@@ -250,14 +246,10 @@ const Command<CertifyCli> kCertify(
 // certified like the servo; writes DIR/certificate.json and run.json.
 struct FieldCli {
   std::string file;
-  double level = 0.0;
-  double eps = 0.0;
   OutputOption out;
   bool quiet = false;
-  CLI::Option* level_option = nullptr;
-  CLI::Option* eps_option = nullptr;
-  // --budget, --max-boxes, --threads bound here; threads default to 0 (all cores), and the
-  // level starts 0.1 % below the falsification bound.
+  // --budget, --max-boxes, --level, --eps, --threads bound here; threads default to 0 (all
+  // cores), and the level starts 0.1 % below the falsification bound.
   CertifyOptions options = [] {
     CertifyOptions o;
     o.threads = 0;
@@ -280,8 +272,6 @@ int run_field(const FieldCli& cli) {
     throw AnalysisError(cli.file + ": " + e.what());
   }
   CertifyOptions o = cli.options;
-  if (cli.level_option->count() > 0) o.level = cli.level;
-  if (cli.eps_option->count() > 0) o.eps = cli.eps;
   check_certify_options(o);
   if (!cli.quiet)
     o.progress = [](const std::string& line) { std::cerr << "certify-field: " << line << "\n"; };
@@ -311,9 +301,8 @@ const Command<FieldCli> kCertifyField(
           ->type_name("FILE")
           ->required();
       add_budget_options(*sub, cli->options);
-      cli->level_option =
-          sub->add_option("--level", cli->level, "Certify this level c")->type_name("C");
-      cli->eps_option = sub->add_option("--eps", cli->eps, "Inner level eps")->type_name("EPS");
+      sub->add_option("--level", cli->options.level, "Certify this level c")->type_name("C");
+      sub->add_option("--eps", cli->options.eps, "Inner level eps")->type_name("EPS");
       sub->add_option("--threads", cli->options.threads, "Threads (default 0: all cores)")
           ->type_name("T");
       add_out_option(*sub, cli->out, "results/field-certify");

@@ -57,7 +57,6 @@ int run(SweepCli& cli) {
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-sweep");
   CommandOutputs::probe(out, "sweep");
   options.run.journal_dir = journal_directory_for(out);
-  options.run.label = "sweep";
 
   const SweepResult result = run_sweep(base, options);
   if (!result.run.root) return 0;

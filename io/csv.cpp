@@ -1,6 +1,5 @@
 #include <slvs/io/csv.hpp>
 
-#include <algorithm>
 #include <utility>
 
 namespace slvs::inline io {
@@ -60,25 +59,6 @@ std::vector<std::string> csv_split(std::string_view row) {
   }
   cells.push_back(std::move(cell));
   return cells;
-}
-
-std::map<std::string, std::map<std::string, std::size_t>> tally_columns(
-    const std::vector<std::string>& rows, const std::vector<std::string>& columns,
-    const std::vector<std::string>& names) {
-  std::map<std::string, std::map<std::string, std::size_t>> counts;
-  std::vector<std::pair<std::string, std::size_t>> wanted;
-  for (const std::string& name : names) {
-    const auto it = std::find(columns.begin(), columns.end(), name);
-    if (it == columns.end()) continue;
-    wanted.emplace_back(name, std::size_t(it - columns.begin()));
-    counts[name];
-  }
-  for (const std::string& row : rows) {
-    const std::vector<std::string> cells = csv_split(row);
-    for (const auto& [name, column] : wanted)
-      if (column < cells.size()) ++counts[name][cells[column]];
-  }
-  return counts;
 }
 
 }  // namespace slvs::inline io

@@ -2,8 +2,6 @@
 // journals and sends between processes).
 #pragma once
 
-#include <cstddef>
-#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,11 +19,5 @@ std::string csv_document(const std::vector<std::string>& columns,
                          const std::vector<std::string>& rows);
 // Splits one CSV row into cells (quoted cells unquoted).
 std::vector<std::string> csv_split(std::string_view row);
-
-// Counts of each value of the named columns over rows: result[name][value] = count. `columns`
-// names the cells of each row in order (index included); unknown names are skipped.
-std::map<std::string, std::map<std::string, std::size_t>> tally_columns(
-    const std::vector<std::string>& rows, const std::vector<std::string>& columns,
-    const std::vector<std::string>& names);
 
 }  // namespace slvs::inline io

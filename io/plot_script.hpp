@@ -5,8 +5,9 @@
 //   <interpreter> <script file> <args...>
 // with stdin from /dev/null and stdout + stderr captured, then removed. The script must run alone
 // (the apps/ scripts are embedded with apps/plot_common.py inlined). The scripts follow the
-// convention of apps/plot_common.py: exit 0 done, 2 bad input, 3 matplotlib cannot be imported. Every failure (interpreter missing, matplotlib missing, non-zero exit, no PNG
-// written at `png`) throws OutputError with a one-line message starting with "plot: ".
+// convention of apps/plot_common.py: exit 0 done, 2 bad input, 3 matplotlib cannot be imported.
+// Every failure (interpreter missing, matplotlib missing, non-zero exit, no PNG written at `png`)
+// throws OutputError with a one-line message starting with "plot: ".
 #pragma once
 
 #include <filesystem>

@@ -3,8 +3,10 @@
 // with the cell named; the counts taken from the typed records equal a tally of the CSV text.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,20 @@ std::vector<std::string> data_rows(const std::string& csv) {
     start = end + 1;
   }
   return rows;
+}
+
+// The reference for the typed counts: each value of the named columns counted over the text of
+// the rows, as the results were tallied before they held typed points.
+std::map<std::string, std::map<std::string, std::size_t>> tally_columns(
+    const std::vector<std::string>& rows, const std::vector<std::string>& columns,
+    const std::vector<std::string>& names) {
+  std::map<std::string, std::map<std::string, std::size_t>> counts;
+  for (const std::string& name : names) {
+    const std::size_t column =
+        std::size_t(std::find(columns.begin(), columns.end(), name) - columns.begin());
+    for (const std::string& row : rows) ++counts[name][slvs::csv_split(row).at(column)];
+  }
+  return counts;
 }
 
 std::vector<slvs::SweepRecord> sweep_records() {
@@ -158,8 +174,8 @@ TEST(SweepResult, TypedPointsGiveTheCsvAndItsTally) {
   EXPECT_EQ(result.points[0].outcome, slvs::SweepOutcome::kInvalid);
   EXPECT_EQ(result.points[1].outcome, slvs::SweepOutcome::kOk);
   // The counts from the typed records are the tally of the text, the old way.
-  EXPECT_EQ(result.counts, slvs::tally_columns(rows, result.columns,
-                                               {"outcome", "eq_kind", "stability", "sim_reason"}));
+  EXPECT_EQ(result.counts,
+            tally_columns(rows, result.columns, {"outcome", "eq_kind", "stability", "sim_reason"}));
   EXPECT_EQ(result.counts.at("outcome").at("invalid"), 2u);
   EXPECT_EQ(result.counts.at("eq_kind").at(""), 2u);
 }
@@ -216,7 +232,7 @@ TEST(BasinResult, TypedPointsGiveTheCsvAndItsTally) {
   const slvs::BasinResult result = slvs::run_basin(base, o);
   const std::vector<std::string> rows = data_rows(slvs::basin_csv(result));
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(result.counts, slvs::tally_columns(rows, result.columns, {"class", "reason"}));
+  EXPECT_EQ(result.counts, tally_columns(rows, result.columns, {"class", "reason"}));
   const slvs::BasinSetup setup = slvs::prepare_basin(base, o);
   for (std::size_t i = 0; i < rows.size(); ++i)
     EXPECT_EQ(rows[i], std::to_string(i) + "," + slvs::basin_cells(slvs::basin_point(setup, o, i)));

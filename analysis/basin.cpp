@@ -46,10 +46,6 @@ Pose<double> basin_start_pose(const ServoSystem& sys, double tilt_x_deg, double 
   return pose;
 }
 
-const char* to_string(BasinClass c) {
-  return name_in(kBasinClassNames, c);
-}
-
 BasinClass basin_class(const ServoSystem& sys, const SimulationResult& sim,
                        const BasinOptions& options, double& speed) {
   const SimulationSummary& s = sim.summary;
@@ -234,8 +230,8 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
   p.index = c.index();
   for (double* v : {&p.tilt_x_deg, &p.tilt_y_deg, &p.depth}) *v = c.number();
   for (std::size_t k = 0; k < parameters; ++k) p.values.push_back(c.number());
-  p.cls = c.choice(kBasinClassNames);
-  p.reason = c.choice(kStopReasonNames);
+  p.cls = c.choice<BasinClass>();
+  p.reason = c.choice<StopReason>();
   p.detail = c.text();
   if (p.cls == BasinClass::kInvalid) {
     c.skip(kSimulationCells);
@@ -250,15 +246,9 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
   return p;
 }
 
-std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
-                                                                const BasinOptions& o) {
-  std::string axes;
-  for (const ParamRange& r : setup.axes) {
-    if (!axes.empty()) axes += ' ';
-    axes += range_text(r);
-  }
+Manifest basin_manifest(const BasinSetup& setup, const BasinOptions& o) {
   return point_manifest("basin", setup.base,
-                        {{"axes", axes},
+                        {{"axes", ranges_text(setup.axes)},
                          {"full_pose", o.full_pose ? "1" : "0"},
                          {"stall_ratio", format_number(o.stall_ratio)},
                          {"boundary_margin", format_number(o.boundary_margin)}},

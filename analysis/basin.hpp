@@ -75,11 +75,10 @@ struct BasinOptions {
 
 // The class of a start (the header comment); names as in basin.csv.
 enum class BasinClass { kConverged, kSpotLost, kDiverged, kStalled, kTimeLimit, kInvalid };
-const char* to_string(BasinClass c);
-inline constexpr EnumName<BasinClass> kBasinClassNames[] = {
-    {BasinClass::kConverged, "converged"},  {BasinClass::kSpotLost, "spot_lost"},
-    {BasinClass::kDiverged, "diverged"},    {BasinClass::kStalled, "stalled"},
-    {BasinClass::kTimeLimit, "time_limit"}, {BasinClass::kInvalid, "invalid"}};
+constexpr auto names_of(BasinClass) {
+  return names_in_order<BasinClass>(
+      {"converged", "spot_lost", "diverged", "stalled", "time_limit", "invalid"});
+}
 
 struct BasinPoint {
   std::size_t index = 0;
@@ -141,8 +140,7 @@ std::vector<std::string> basin_columns(const BasinOptions& options);
 std::string basin_cells(const BasinPoint& point);
 BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters);
 
-std::vector<std::pair<std::string, std::string>> basin_manifest(const BasinSetup& setup,
-                                                                const BasinOptions& options);
+Manifest basin_manifest(const BasinSetup& setup, const BasinOptions& options);
 
 // Counts of class and reason.
 struct BasinResult : PointResults<BasinPoint> {

@@ -214,12 +214,4 @@ EquilibriumResult find_equilibrium(const ServoSystem& sys, const SimulationSumma
   return newton_from(sys, opt.start_from_simulation ? &simulated : nullptr, opt);
 }
 
-const char* to_string(EquilibriumMethod method) {
-  return name_in(kEquilibriumMethodNames, method);
-}
-
-const char* to_string(EquilibriumKind kind) {
-  return name_in(kEquilibriumKindNames, kind);
-}
-
 }  // namespace slvs::inline analysis

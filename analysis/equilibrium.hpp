@@ -37,18 +37,16 @@ struct EquilibriumOptions {
 // What an equilibrium is (names as in sweep.csv): converged (the task function cancels there,
 // |e| < cancel_tolerance), stalled (the screw vanishes with |e| > 0), not_found.
 enum class EquilibriumKind { kConverged, kStalled, kNotFound };
-const char* to_string(EquilibriumKind kind);
 // How the root was searched: Newton on the planar loop's plane (alpha, beta, gamma) or on the
 // camera pose.
 enum class EquilibriumMethod { kPlanarNewton, kPoseNewton };
-const char* to_string(EquilibriumMethod method);
-inline constexpr EnumName<EquilibriumMethod> kEquilibriumMethodNames[] = {
-    {EquilibriumMethod::kPlanarNewton, "planar_newton"},
-    {EquilibriumMethod::kPoseNewton, "pose_newton"}};
-inline constexpr EnumName<EquilibriumKind> kEquilibriumKindNames[] = {
-    {EquilibriumKind::kConverged, "converged"},
-    {EquilibriumKind::kStalled, "stalled"},
-    {EquilibriumKind::kNotFound, "not_found"}};
+constexpr auto names_of(EquilibriumMethod) {
+  return names_in_order<EquilibriumMethod>({"planar_newton", "pose_newton"});
+}
+
+constexpr auto names_of(EquilibriumKind) {
+  return names_in_order<EquilibriumKind>({"converged", "stalled", "not_found"});
+}
 
 struct EquilibriumResult {
   bool found = false;

@@ -140,22 +140,6 @@ std::string layout_number_text(double v) {
   return os.str();
 }
 
-const char* to_string(LayoutObjective objective) {
-  return name_in(kLayoutObjectiveNames, objective);
-}
-
-const char* to_string(LayoutStartKind kind) {
-  return name_in(kLayoutStartKindNames, kind);
-}
-
-std::optional<LayoutObjective> layout_objective_from_string(std::string_view name) {
-  return value_named(kLayoutObjectiveNames, name);
-}
-
-std::string layout_objective_names() {
-  return names_in(kLayoutObjectiveNames);
-}
-
 LayoutEvaluator::LayoutEvaluator(LayoutProblem problem) : problem_(std::move(problem)) {
   const LayoutProblem& p = problem_;
   const Scenario& s = p.scenario;

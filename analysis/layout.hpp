@@ -79,15 +79,10 @@ class LayoutError : public std::runtime_error {
 
 enum class LayoutObjective { kConditioning, kDecoupling, kNoise, kWorstTilt, kConvergence };
 inline constexpr int kLayoutObjectiveCount = 5;
-const char* to_string(LayoutObjective objective);
-inline constexpr EnumName<LayoutObjective> kLayoutObjectiveNames[] = {
-    {LayoutObjective::kConditioning, "conditioning"},
-    {LayoutObjective::kDecoupling, "decoupling"},
-    {LayoutObjective::kNoise, "noise"},
-    {LayoutObjective::kWorstTilt, "worst_tilt"},
-    {LayoutObjective::kConvergence, "convergence"}};
-std::optional<LayoutObjective> layout_objective_from_string(std::string_view name);
-std::string layout_objective_names();  // "conditioning, decoupling, ..."
+constexpr auto names_of(LayoutObjective) {
+  return names_in_order<LayoutObjective>(
+      {"conditioning", "decoupling", "noise", "worst_tilt", "convergence"});
+}
 
 struct WeightedObjective {
   LayoutObjective objective = LayoutObjective::kConditioning;
@@ -238,11 +233,9 @@ struct LayoutSearchOptions {
 // A start of the search: a polish of the regular N-gon (reference), of the symmetric stage's best
 // (symmetric), or a global run and its polish (global).
 enum class LayoutStartKind { kReference, kSymmetric, kGlobal };
-const char* to_string(LayoutStartKind kind);
-inline constexpr EnumName<LayoutStartKind> kLayoutStartKindNames[] = {
-    {LayoutStartKind::kReference, "reference"},
-    {LayoutStartKind::kSymmetric, "symmetric"},
-    {LayoutStartKind::kGlobal, "global"}};
+constexpr auto names_of(LayoutStartKind) {
+  return names_in_order<LayoutStartKind>({"reference", "symmetric", "global"});
+}
 
 struct LayoutStartReport {
   LayoutStartKind kind = LayoutStartKind::kGlobal;

@@ -177,8 +177,9 @@ LayoutResult optimise_layout(const LayoutEvaluator& evaluator, const LayoutSearc
     rep.seconds = std::chrono::duration<double>(Clock::now() - ts).count();
     result.starts.push_back(rep);
     if (options.progress)
-      options.progress("start " + std::to_string(index) + " (" + to_string(kind) + " polish): J = " +
-                       layout_number_text(r.f) + (r.feasible ? " feasible" : " infeasible"));
+      options.progress("start " + std::to_string(index) + " (" + to_string(kind) +
+                       " polish): J = " + layout_number_text(r.f) +
+                       (r.feasible ? " feasible" : " infeasible"));
   };
   if (z_sym && !out_of_time()) polish(*z_sym, LayoutStartKind::kSymmetric, "symmetric best");
   if (options.local_stage && options.polish_reference)

@@ -18,6 +18,12 @@ std::string range_text(const ParamRange& r) {
   return s;
 }
 
+std::string ranges_text(const std::vector<ParamRange>& ranges) {
+  std::string s;
+  for (const ParamRange& r : ranges) s += (s.empty() ? "" : " ") + range_text(r);
+  return s;
+}
+
 Manifest point_manifest(const std::string& command, const Scenario& base, Manifest entries,
                         const std::vector<std::string>& columns, std::size_t points) {
   Manifest m{{"command", command}, {"format", "1"}, {"scenario", scenario_to_toml(base)}};

@@ -30,6 +30,8 @@ struct PointResults {
 
 // "KEY=LO:HI:N" (":N" left out when count is 0), numbers as format_number.
 std::string range_text(const ParamRange& range);
+// The range_text of each range, space-separated ("" for none).
+std::string ranges_text(const std::vector<ParamRange>& ranges);
 
 // The manifest of a point analysis: command, format 1, the scenario (scenario_to_toml), the
 // command's own `entries` in order, the CSV columns (comma-joined) and the number of points.

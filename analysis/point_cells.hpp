@@ -46,11 +46,11 @@ class CellReader {
   bool flag();
   long integer();
   std::size_t index();
-  // The value named by the cell in `names` (an enum's name table, model/enum_names.hpp).
-  template <class Enum, std::size_t N>
-  Enum choice(const EnumName<Enum> (&names)[N]) {
+  // The value of Enum named by the cell (its name table, model/enum_names.hpp).
+  template <NamedEnum Enum>
+  Enum choice() {
     const std::string cell = text();
-    if (const std::optional<Enum> v = value_named(names, cell)) return *v;
+    if (const std::optional<Enum> v = enum_from_string<Enum>(cell)) return *v;
     fail("unknown value '" + cell + "'");
   }
   void skip(int n = 1);

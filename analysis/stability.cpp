@@ -102,12 +102,4 @@ StabilityResult local_stability(const ServoSystem& sys, const EquilibriumResult&
   return r;
 }
 
-const char* to_string(StabilityModel model) {
-  return name_in(kStabilityModelNames, model);
-}
-
-const char* to_string(StabilityVerdict verdict) {
-  return name_in(kStabilityVerdictNames, verdict);
-}
-
 }  // namespace slvs::inline analysis

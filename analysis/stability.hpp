@@ -33,18 +33,16 @@ struct StabilityOptions {
 // The local stability verdict (names as in sweep.csv): stable, unstable, marginal (the largest
 // real part within the margin of 0), no_equilibrium.
 enum class StabilityVerdict { kStable, kUnstable, kMarginal, kNoEquilibrium };
-const char* to_string(StabilityVerdict verdict);
 // The closed loop whose Jacobian is taken: the planar loop (autodiff) or the full pose (finite
 // differences).
 enum class StabilityModel { kPlanar, kFullPose };
-const char* to_string(StabilityModel model);
-inline constexpr EnumName<StabilityModel> kStabilityModelNames[] = {
-    {StabilityModel::kPlanar, "planar"}, {StabilityModel::kFullPose, "full_pose"}};
-inline constexpr EnumName<StabilityVerdict> kStabilityVerdictNames[] = {
-    {StabilityVerdict::kStable, "stable"},
-    {StabilityVerdict::kUnstable, "unstable"},
-    {StabilityVerdict::kMarginal, "marginal"},
-    {StabilityVerdict::kNoEquilibrium, "no_equilibrium"}};
+constexpr auto names_of(StabilityModel) {
+  return names_in_order<StabilityModel>({"planar", "full_pose"});
+}
+
+constexpr auto names_of(StabilityVerdict) {
+  return names_in_order<StabilityVerdict>({"stable", "unstable", "marginal", "no_equilibrium"});
+}
 
 struct StabilityResult {
   StabilityVerdict verdict = StabilityVerdict::kNoEquilibrium;

@@ -49,10 +49,6 @@ std::vector<double> sweep_values(const SweepOptions& o, std::size_t index) {
   return v;
 }
 
-const char* to_string(SweepOutcome outcome) {
-  return name_in(kSweepOutcomeNames, outcome);
-}
-
 std::vector<ScenarioKey> sweep_keys(const SweepOptions& o) {
   std::vector<ScenarioKey> keys;
   for (const ParamRange& r : o.params) keys.emplace_back(r.key);
@@ -175,20 +171,20 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) 
   SweepRecord r;
   r.index = c.index();
   for (std::size_t k = 0; k < parameters; ++k) r.values.push_back(c.number());
-  r.outcome = c.choice(kSweepOutcomeNames);
+  r.outcome = c.choice<SweepOutcome>();
   r.message = c.text();
   if (r.outcome != SweepOutcome::kOk) {
     c.skip(kAnalysisCells);
   } else {
-    r.eq_kind = c.choice(kEquilibriumKindNames);
+    r.eq_kind = c.choice<EquilibriumKind>();
     for (auto* v :
          {&r.eq_tilt_deg, &r.eq_depth, &r.eq_tilt_error_deg, &r.eq_depth_error, &r.eq_error_norm})
       *v = c.optional_number();
-    r.stability = c.choice(kStabilityVerdictNames);
+    r.stability = c.choice<StabilityVerdict>();
     r.stability_max_real = c.optional_number();
     r.lhat_l_min_real = c.optional_number();
     SimulationSummary& sim = r.simulation;
-    sim.reason = c.choice(kStopReasonNames);
+    sim.reason = c.choice<StopReason>();
     sim.detail = c.text();
     sim.converged = c.flag();
     for (double* v : {&sim.t_final, &sim.final_tilt_deg, &sim.final_depth, &sim.final_error_norm})
@@ -198,17 +194,11 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) 
   return r;
 }
 
-std::vector<std::pair<std::string, std::string>> sweep_manifest(const Scenario& base,
-                                                                const SweepOptions& o) {
-  std::string params;
-  for (const ParamRange& r : o.params) {
-    if (!params.empty()) params += ' ';
-    params += range_text(r);
-  }
+Manifest sweep_manifest(const Scenario& base, const SweepOptions& o) {
   const EquilibriumOptions& e = o.equilibrium;
   return point_manifest(
       "sweep", base,
-      {{"params", params},
+      {{"params", ranges_text(o.params)},
        {"mode", o.samples ? "monte_carlo" : "grid"},
        {"samples", o.samples ? std::to_string(*o.samples) : ""},
        {"seed", o.samples ? std::to_string(o.seed) : ""},

@@ -66,10 +66,9 @@ struct SweepOptions {
 // A point's outcome (names as in sweep.csv): ok, invalid (the scenario or system is rejected),
 // error (anything else thrown).
 enum class SweepOutcome { kOk, kInvalid, kError };
-const char* to_string(SweepOutcome outcome);
-inline constexpr EnumName<SweepOutcome> kSweepOutcomeNames[] = {{SweepOutcome::kOk, "ok"},
-                                                                {SweepOutcome::kInvalid, "invalid"},
-                                                                {SweepOutcome::kError, "error"}};
+constexpr auto names_of(SweepOutcome) {
+  return names_in_order<SweepOutcome>({"ok", "invalid", "error"});
+}
 
 struct SweepPoint {
   std::size_t index = 0;
@@ -132,8 +131,7 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters);
 
 // The key=value lines identifying a sweep for the resume journal: base scenario, ranges, mode,
 // seed, analysis options, columns, number of points.
-std::vector<std::pair<std::string, std::string>> sweep_manifest(const Scenario& base,
-                                                                const SweepOptions& options);
+Manifest sweep_manifest(const Scenario& base, const SweepOptions& options);
 
 // Checks the options, then computes every point with run_points (threads, MPI, journal as in
 // options.run; the manifest is sweep_manifest's). Throws AnalysisError for bad options.

@@ -129,7 +129,7 @@ int run(const CertifyCli& cli) {
   const Scenario base = cli.input.load();
   const std::vector<ServoParameterRange> ranges = parse_servo_parameter_ranges(cli.params);
   ServoCertifyOptions options = cli.options;
-  const std::optional<CandidateKind> kind = value_named(kCandidateKindNames, cli.lyapunov);
+  const std::optional<CandidateKind> kind = enum_from_string<CandidateKind>(cli.lyapunov);
   if (!kind)
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
   options.kind = *kind;

@@ -75,10 +75,10 @@ std::vector<WeightedObjective> parse_objectives(const std::vector<std::string>& 
   for (const std::string& spec : specs) {
     const auto eq = spec.find('=');
     const std::string name = spec.substr(0, eq);
-    const auto objective = layout_objective_from_string(name);
+    const auto objective = enum_from_string<LayoutObjective>(name);
     if (!objective)
       throw CliError("--objective: unknown objective \"" + name +
-                     "\" (expected one of: " + layout_objective_names() + ")");
+                     "\" (expected one of: " + enum_names<LayoutObjective>() + ")");
     double weight = 1.0;
     if (eq != std::string::npos) {
       const std::string w = spec.substr(eq + 1);

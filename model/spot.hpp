@@ -23,15 +23,9 @@ enum class SpotStatus {
   kOutsideImage
 };
 
-inline constexpr EnumName<SpotStatus> kSpotStatusNames[] = {
-    {SpotStatus::kVisible, "visible"},
-    {SpotStatus::kMissesSurface, "misses_surface"},
-    {SpotStatus::kParallelToSurface, "parallel_to_surface"},
-    {SpotStatus::kBehindCamera, "behind_camera"},
-    {SpotStatus::kOutsideImage, "outside_image"}};
-
-inline const char* to_string(SpotStatus status) {
-  return name_in(kSpotStatusNames, status);
+constexpr auto names_of(SpotStatus) {
+  return names_in_order<SpotStatus>(
+      {"visible", "misses_surface", "parallel_to_surface", "behind_camera", "outside_image"});
 }
 
 template <class S>

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <slvs/model/enum_names.hpp>
+
 namespace slvs::inline scenario {
 
 // Nominal pinhole camera: what the controller believes. Pixels u = u0 + fx * x_d, v = v0 + fy * y_d
@@ -37,6 +39,9 @@ struct LaserConfig {
 };
 
 enum class SensorLayout { kCross, kExplicit };
+constexpr auto names_of(SensorLayout) {
+  return names_in_order<SensorLayout>({"cross", "explicit"});
+}
 
 // Nominal sensor. Cross: four lasers parallel to the optical axis with origins (L,0,0), (0,L,0),
 // (-L,0,0), (0,-L,0), L = half_width. Explicit: the listed lasers (at least 3).
@@ -47,6 +52,10 @@ struct SensorConfig {
 };
 
 enum class SurfaceType { kPlane, kSphere, kEllipticCylinder, kHyperbolicCylinder, kQuadric };
+constexpr auto names_of(SurfaceType) {
+  return names_in_order<SurfaceType>(
+      {"plane", "sphere", "elliptic_cylinder", "hyperbolic_cylinder", "quadric"});
+}
 
 // Surface in the world frame.
 //  plane:               normal . (P - point) = 0                       (default z_w = 0)
@@ -78,12 +87,28 @@ enum class FeatureSetKind {
   kRobust,
   kObjectPoints
 };
+constexpr auto names_of(FeatureSetKind) {
+  return names_in_order<FeatureSetKind>({"plane3d", "points", "points_combination", "area_angles",
+                                         "decoupled", "robust", "object_points"});
+}
+
 enum class DesiredSource { kTaught, kModel };
+constexpr auto names_of(DesiredSource) {
+  return names_in_order<DesiredSource>({"taught", "model"});
+}
+
 // points set: both image coordinates of every spot (2N) or the coordinate along each nominal
 // epipolar line (N).
 enum class PointCoordinates { kXY, kEpipolar };
+constexpr auto names_of(PointCoordinates) {
+  return names_in_order<PointCoordinates>({"xy", "epipolar"});
+}
+
 // object_points: the depth used in L_hat.
 enum class DepthChoice { kTrue, kDesired, kConstant };
+constexpr auto names_of(DepthChoice) {
+  return names_in_order<DepthChoice>({"true", "desired", "constant"});
+}
 
 struct TaskConfig {
   FeatureSetKind features = FeatureSetKind::kDecoupled;
@@ -103,7 +128,14 @@ struct TaskConfig {
 };
 
 enum class InteractionChoice { kCurrent, kDesired, kMean };
+constexpr auto names_of(InteractionChoice) {
+  return names_in_order<InteractionChoice>({"current", "desired", "mean"});
+}
+
 enum class ControlledDof { kPlane, kAll };  // plane: (Vz, Wx, Wy); all: (V, W)
+constexpr auto names_of(ControlledDof) {
+  return names_in_order<ControlledDof>({"plane", "all"});
+}
 
 // v = -lambda L_hat^+ (s - s*). Adaptive gain (when gain_at_zero > 0):
 //   lambda(|e|) = (l0 - linf) exp(-slope |e| / (l0 - linf)) + linf, l0 = gain_at_zero,
@@ -144,6 +176,9 @@ struct ErrorsConfig {
 };
 
 enum class SimulationMode { kContinuous, kDiscrete };
+constexpr auto names_of(SimulationMode) {
+  return names_in_order<SimulationMode>({"continuous", "discrete"});
+}
 
 struct SimulationConfig {
   SimulationMode mode = SimulationMode::kContinuous;
@@ -168,7 +203,5 @@ struct Scenario {
 };
 
 // Names used in scenario files and outputs.
-const char* to_string(FeatureSetKind kind);
-const char* to_string(SurfaceType type);
 
 }  // namespace slvs::inline scenario

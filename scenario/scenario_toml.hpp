@@ -74,24 +74,8 @@ double scenario_number(const Scenario& s, std::string_view key);
 // Used by parameter sweeps.
 Scenario with_scenario_number(const Scenario& s, std::string_view key, double value);
 
-// Names of the remaining scenario enums (FeatureSetKind and SurfaceType are in scenario.hpp), as
-// written in scenario files. DepthChoice::kConstant is "constant" (files write the number).
-const char* to_string(SensorLayout layout);
-const char* to_string(DesiredSource source);
-const char* to_string(PointCoordinates coordinates);
-const char* to_string(DepthChoice depth);
-const char* to_string(InteractionChoice interaction);
-const char* to_string(ControlledDof dof);
-const char* to_string(SimulationMode mode);
-
-// Reverse of to_string: the enum value with that (exact, case-sensitive) name, or nullopt.
-// Defined for FeatureSetKind, SurfaceType, SensorLayout, DesiredSource, PointCoordinates,
-// DepthChoice, InteractionChoice, ControlledDof and SimulationMode.
-template <class Enum>
-std::optional<Enum> enum_from_string(std::string_view name);
-
-// All names of an enum in declaration order, comma separated ("plane, sphere, ..."); for messages.
-template <class Enum>
-std::string enum_names();
+// The scenario enums' names (to_string, enum_from_string, enum_names) come from their tables in
+// scenario.hpp (model/enum_names.hpp). DepthChoice::kConstant is "constant" (files write the
+// number).
 
 }  // namespace slvs::inline scenario

@@ -282,12 +282,4 @@ SimulationResult simulate(const ServoSystem& sys, const SimulationOptions& optio
              : run_continuous(sys, *plant, x, options.record_samples);
 }
 
-const char* to_string(PlantKind plant) {
-  return name_in(kPlantKindNames, plant);
-}
-
-const char* to_string(StopReason reason) {
-  return name_in(kStopReasonNames, reason);
-}
-
 }  // namespace slvs::inline servo

@@ -41,16 +41,10 @@ enum class StopReason {
 };
 
 // "converged", "spot_lost", ... ("" for kNone), as in summary.json and the CSV outputs.
-const char* to_string(StopReason reason);
-inline constexpr EnumName<StopReason> kStopReasonNames[] = {
-    {StopReason::kNone, ""},
-    {StopReason::kConverged, "converged"},
-    {StopReason::kSpotLost, "spot_lost"},
-    {StopReason::kLhatSingular, "lhat_singular"},
-    {StopReason::kTimeLimit, "time_limit"},
-    {StopReason::kIntegrationFailure, "integration_failure"},
-    {StopReason::kDiverged, "diverged"},
-    {StopReason::kDetectionFailed, "detection_failed"}};
+constexpr auto names_of(StopReason) {
+  return names_in_order<StopReason>({"", "converged", "spot_lost", "lhat_singular", "time_limit",
+                                     "integration_failure", "diverged", "detection_failed"});
+}
 
 struct SimulationSample {
   double t = 0.0;
@@ -78,9 +72,9 @@ struct SimulationResult {
 };
 
 enum class PlantKind { kFullPose, kPlanar };
-const char* to_string(PlantKind plant);
-inline constexpr EnumName<PlantKind> kPlantKindNames[] = {{PlantKind::kFullPose, "full_pose"},
-                                                          {PlantKind::kPlanar, "planar"}};
+constexpr auto names_of(PlantKind) {
+  return names_in_order<PlantKind>({"full_pose", "planar"});
+}
 
 struct SimulationOptions {
   PlantKind plant = PlantKind::kFullPose;

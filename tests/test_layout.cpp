@@ -327,8 +327,8 @@ LayoutProblem problem_of(const json& report, const Scenario& scenario) {
   p.scenario = scenario;
   p.features = *enum_from_string<FeatureSetKind>(report["features"].get<std::string>());
   for (const auto& o : report["objective"])
-    p.objectives.push_back(
-        {*layout_objective_from_string(o["name"].get<std::string>()), o["weight"].get<double>()});
+    p.objectives.push_back({*enum_from_string<LayoutObjective>(o["name"].get<std::string>()),
+                            o["weight"].get<double>()});
   p.lasers = report["lasers"];
   p.symmetric = report["symmetric"];
   p.mount_radius = report["design_space"]["mount_radius"];

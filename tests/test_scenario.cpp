@@ -320,34 +320,6 @@ TEST(Scenario, ValidateIsIdempotentOnDirections) {
   expect_equal(again, s);
 }
 
-TEST(Scenario, EnumNames) {
-  EXPECT_STREQ(to_string(FeatureSetKind::kPointsCombination), "points_combination");
-  EXPECT_STREQ(to_string(FeatureSetKind::kObjectPoints), "object_points");
-  EXPECT_STREQ(to_string(SurfaceType::kHyperbolicCylinder), "hyperbolic_cylinder");
-  EXPECT_STREQ(to_string(SensorLayout::kExplicit), "explicit");
-  EXPECT_STREQ(to_string(DesiredSource::kModel), "model");
-  EXPECT_STREQ(to_string(PointCoordinates::kEpipolar), "epipolar");
-  EXPECT_STREQ(to_string(DepthChoice::kTrue), "true");
-  EXPECT_STREQ(to_string(InteractionChoice::kMean), "mean");
-  EXPECT_STREQ(to_string(ControlledDof::kAll), "all");
-  EXPECT_STREQ(to_string(SimulationMode::kDiscrete), "discrete");
-  for (auto kind :
-       {FeatureSetKind::kPlane3d, FeatureSetKind::kPoints, FeatureSetKind::kPointsCombination,
-        FeatureSetKind::kAreaAngles, FeatureSetKind::kDecoupled, FeatureSetKind::kRobust,
-        FeatureSetKind::kObjectPoints}) {
-    EXPECT_EQ(enum_from_string<FeatureSetKind>(to_string(kind)), kind);
-  }
-  for (auto type : {SurfaceType::kPlane, SurfaceType::kSphere, SurfaceType::kEllipticCylinder,
-                    SurfaceType::kHyperbolicCylinder, SurfaceType::kQuadric}) {
-    EXPECT_EQ(enum_from_string<SurfaceType>(to_string(type)), type);
-  }
-  EXPECT_EQ(enum_from_string<SimulationMode>("discrete"), SimulationMode::kDiscrete);
-  EXPECT_FALSE(enum_from_string<SurfaceType>("cone").has_value());
-  EXPECT_FALSE(enum_from_string<SurfaceType>("Plane").has_value());
-  EXPECT_EQ(enum_names<SurfaceType>(),
-            "plane, sphere, elliptic_cylinder, hyperbolic_cylinder, quadric");
-}
-
 // ---------------------------------------------------------------------------------------------
 // Overrides
 

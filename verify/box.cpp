@@ -56,19 +56,6 @@ Box Box::tail(int m) const {
   return Box(lo.tail(m), hi.tail(m));
 }
 
-constexpr EnumName<BoxVerdict> kBoxVerdictNames[] = {{BoxVerdict::kOutside, "outside"},
-                                                     {BoxVerdict::kInner, "inner"},
-                                                     {BoxVerdict::kDecrease, "decrease"},
-                                                     {BoxVerdict::kLocal, "local"}};
-
-const char* to_string(BoxVerdict v) {
-  return name_in(kBoxVerdictNames, v);
-}
-
-std::optional<BoxVerdict> box_verdict_from_string(const std::string& name) {
-  return value_named(kBoxVerdictNames, name);
-}
-
 std::vector<PartitionTree::Leaf> PartitionTree::leaves() const {
   std::vector<Leaf> out;
   std::size_t index = 0;

@@ -78,8 +78,9 @@ struct Box {
 };
 
 enum class BoxVerdict : std::uint8_t { kOutside, kInner, kDecrease, kLocal };
-const char* to_string(BoxVerdict verdict);
-std::optional<BoxVerdict> box_verdict_from_string(const std::string& name);
+constexpr auto names_of(BoxVerdict) {
+  return names_in_order<BoxVerdict>({"outside", "inner", "decrease", "local"});
+}
 
 // A binary partition of `root` in preorder: an internal node splits dimension `split_dim` at
 // `split_value` (lower child first); a leaf (split_dim < 0) carries its verdict.
@@ -104,11 +105,9 @@ struct PartitionTree {
 // How the equilibrium x*(p) of a problem is known: exact (given), by_construction (taught s*:
 // the desired state for every p), krawczyk (an interval Newton proof).
 enum class EquilibriumProof { kExact, kByConstruction, kKrawczyk };
-const char* to_string(EquilibriumProof proof);
-inline constexpr EnumName<EquilibriumProof> kEquilibriumProofNames[] = {
-    {EquilibriumProof::kExact, "exact"},
-    {EquilibriumProof::kByConstruction, "by_construction"},
-    {EquilibriumProof::kKrawczyk, "krawczyk"}};
+constexpr auto names_of(EquilibriumProof) {
+  return names_in_order<EquilibriumProof>({"exact", "by_construction", "krawczyk"});
+}
 
 // What a certification problem provides. z = (x, p), x first (n states, m parameters).
 class CertificationProblem {
@@ -223,9 +222,9 @@ struct CertifyOptions {
 
 // Where a counterexample fails: decrease (dV/dt >= 0) or validity (the loop is invalid there).
 enum class CounterexampleKind { kDecrease, kValidity };
-const char* to_string(CounterexampleKind kind);
-inline constexpr EnumName<CounterexampleKind> kCounterexampleKindNames[] = {
-    {CounterexampleKind::kDecrease, "decrease"}, {CounterexampleKind::kValidity, "validity"}};
+constexpr auto names_of(CounterexampleKind) {
+  return names_in_order<CounterexampleKind>({"decrease", "validity"});
+}
 
 struct Counterexample {
   CounterexampleKind kind = CounterexampleKind::kDecrease;
@@ -252,11 +251,9 @@ struct CertifyStats {
 
 // How a certification ended: certified; refused (a fixed level that failed); failed.
 enum class CertifyVerdict { kCertified, kRefused, kFailed };
-const char* to_string(CertifyVerdict verdict);
-inline constexpr EnumName<CertifyVerdict> kCertifyVerdictNames[] = {
-    {CertifyVerdict::kCertified, "certified"},
-    {CertifyVerdict::kRefused, "refused"},
-    {CertifyVerdict::kFailed, "failed"}};
+constexpr auto names_of(CertifyVerdict) {
+  return names_in_order<CertifyVerdict>({"certified", "refused", "failed"});
+}
 
 struct CertifyResult {
   CertifyVerdict verdict = CertifyVerdict::kFailed;

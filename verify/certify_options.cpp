@@ -8,16 +8,6 @@
 
 namespace slvs::inline verify {
 
-const char* to_string(CertifyVerdict verdict) {
-  return name_in(kCertifyVerdictNames, verdict);
-}
-const char* to_string(CounterexampleKind kind) {
-  return name_in(kCounterexampleKindNames, kind);
-}
-const char* to_string(EquilibriumProof proof) {
-  return name_in(kEquilibriumProofNames, proof);
-}
-
 void check_certify_options(const CertifyOptions& o) {
   if (!(o.budget_seconds > 0.0) || !std::isfinite(o.budget_seconds))
     throw AnalysisError("--budget: must be a positive number of seconds");

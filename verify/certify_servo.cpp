@@ -36,10 +36,6 @@ Box with_states_at_midpoint(const Box& z) {
 
 }  // namespace
 
-const char* to_string(CandidateKind kind) {
-  return name_in(kCandidateKindNames, kind);
-}
-
 std::vector<ServoParameterRange> parse_servo_parameter_ranges(
     const std::vector<std::string>& texts) {
   if (texts.empty()) throw AnalysisError("--param: at least one KEY=LO:HI is required");

@@ -25,9 +25,9 @@
 namespace slvs::inline verify {
 
 enum class CandidateKind { kQuadratic, kError };
-const char* to_string(CandidateKind kind);
-inline constexpr EnumName<CandidateKind> kCandidateKindNames[] = {
-    {CandidateKind::kQuadratic, "quadratic"}, {CandidateKind::kError, "error"}};
+constexpr auto names_of(CandidateKind) {
+  return names_in_order<CandidateKind>({"quadratic", "error"});
+}
 
 struct ServoCandidate {
   CandidateKind kind = CandidateKind::kQuadratic;

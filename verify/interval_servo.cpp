@@ -132,20 +132,9 @@ double nominal_slot(const Scenario& s, int slot) {
 
 // ---- public ---------------------------------------------------------------------------------
 
-constexpr EnumName<ServoParameter> kServoParameterKeys[] = {
-    {ServoParameter::kFxScale, "errors.fx_scale"},
-    {ServoParameter::kFyScale, "errors.fy_scale"},
-    {ServoParameter::kU0Offset, "errors.u0_offset"},
-    {ServoParameter::kV0Offset, "errors.v0_offset"},
-    {ServoParameter::kGain, "controller.gain"}};
-
-const char* servo_parameter_key(ServoParameter p) {
-  return name_in(kServoParameterKeys, p);
-}
-
 // The full key, or its part after the table name ("fx_scale").
 std::optional<ServoParameter> servo_parameter_from_key(std::string_view key) {
-  for (const EnumName<ServoParameter>& entry : kServoParameterKeys) {
+  for (const EnumName<ServoParameter>& entry : names_of(ServoParameter{})) {
     const std::string_view full(entry.name);
     if (key == full || key == full.substr(full.find('.') + 1)) return entry.value;
   }

@@ -42,16 +42,24 @@
 #include <string_view>
 #include <vector>
 
+#include <slvs/model/enum_names.hpp>
 #include <slvs/servo/servo_system.hpp>
 #include <slvs/verify/interval.hpp>
 
 namespace slvs::inline verify {
 
 enum class ServoParameter { kFxScale, kFyScale, kU0Offset, kV0Offset, kGain };
+constexpr auto names_of(ServoParameter) {
+  return names_in_order<ServoParameter>({"errors.fx_scale", "errors.fy_scale", "errors.u0_offset",
+                                         "errors.v0_offset", "controller.gain"});
+}
 
 // "errors.fx_scale" or "fx_scale", ..., "controller.gain" or "gain".
 std::optional<ServoParameter> servo_parameter_from_key(std::string_view key);
-const char* servo_parameter_key(ServoParameter parameter);  // "errors.fx_scale", ...
+// "errors.fx_scale", ...: the scenario key of a parameter.
+inline const char* servo_parameter_key(ServoParameter parameter) {
+  return to_string(parameter);
+}
 
 // Double evaluation (the same formulas), with optional Jacobians by forward-mode autodiff.
 struct ServoPoint {

@@ -30,26 +30,6 @@ double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
 
 }  // namespace
 
-constexpr EnumName<DetectionStatus> kDetectionStatusNames[] = {
-    {DetectionStatus::kOk, "ok"},
-    {DetectionStatus::kMissing, "missing"},
-    {DetectionStatus::kAmbiguous, "ambiguous"},
-    {DetectionStatus::kCutByBorder, "cut_by_border"},
-    {DetectionStatus::kSaturated, "saturated"}};
-
-const char* to_string(DetectionStatus status) {
-  return name_in(kDetectionStatusNames, status);
-}
-
-constexpr EnumName<BlobRejection> kBlobRejectionNames[] = {
-    {BlobRejection::kTooSmall, "too_small"},       {BlobRejection::kTooLarge, "too_large"},
-    {BlobRejection::kOffEpipolar, "off_epipolar"}, {BlobRejection::kUnassigned, "unassigned"},
-    {BlobRejection::kAmbiguous, "ambiguous"},      {BlobRejection::kOutsideTrack, "outside_track"}};
-
-const char* to_string(BlobRejection reason) {
-  return name_in(kBlobRejectionNames, reason);
-}
-
 void validate_detector_options(const DetectorOptions& o) {
   require(std::isfinite(o.noise_sigma) && o.noise_sigma >= 0.0, "noise_sigma must be >= 0");
   require(std::isfinite(o.threshold_sigmas) && o.threshold_sigmas > 0.0,

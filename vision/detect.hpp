@@ -49,12 +49,16 @@
 #include <vector>
 
 #include <slvs/model/camera.hpp>
+#include <slvs/model/enum_names.hpp>
 #include <slvs/model/laser.hpp>
 
 namespace slvs::inline vision {
 
 enum class DetectionStatus { kOk, kMissing, kAmbiguous, kCutByBorder, kSaturated };
-const char* to_string(DetectionStatus status);
+constexpr auto names_of(DetectionStatus) {
+  return names_in_order<DetectionStatus>(
+      {"ok", "missing", "ambiguous", "cut_by_border", "saturated"});
+}
 
 enum class CentroidMethod { kMoments, kGaussianFit };
 
@@ -118,7 +122,10 @@ enum class BlobRejection {
   kAmbiguous,
   kOutsideTrack
 };
-const char* to_string(BlobRejection reason);
+constexpr auto names_of(BlobRejection) {
+  return names_in_order<BlobRejection>(
+      {"too_small", "too_large", "off_epipolar", "unassigned", "ambiguous", "outside_track"});
+}
 
 struct RejectedBlob {
   Blob blob;

@@ -135,93 +135,9 @@ inline std::vector<Pose<double>> random_poses(
 }
 
 // A scenario with every field away from its default: every optional key set, every array of
-// tables with entries (3 lasers, 2 object points, 3 laser errors).
+// tables with entries (3 lasers, 2 object points, 3 laser errors); tests/data/rich_scenario.toml.
 inline Scenario rich_scenario() {
-  const char* text = R"(
-name = "rich \"one\" \\ test"
-[camera]
-width = 1024
-height = 768
-fx = 912.5
-fy = 911.25
-u0 = 510.1
-v0 = -3.7
-k1 = -0.21
-k2 = 0.034
-[sensor]
-layout = "explicit"
-half_width = 0.07
-[[sensor.laser]]
-origin = [0.1, 0.0, 0.0]
-direction = [0.1, 0.0, 1.0]
-[[sensor.laser]]
-origin = [0.0, 0.1, 0.0]
-direction = [0.0, 3.0, 7.0]
-[[sensor.laser]]
-origin = [-0.1, -0.1, 0.02]
-direction = [-1, -1, 10]
-[surface]
-type = "hyperbolic_cylinder"
-normal = [1, 2, 3]
-point = [0.1, 0.2, 0.3]
-center = [0.3, -0.2, 1.5]
-radius = 1.7
-axis = [0, 1, 0.1]
-major_direction = [1, 0.01, 0.2]
-radii = [0.4, 0.9]
-Q = [[1.0, 0.2, 0.3], [0.2, 2.0, 0.1], [0.3, 0.1, -1.0]]
-q = [0.5, 0.25, -0.125]
-q0 = -2.5
-[task]
-features = "points"
-desired_depth = 0.45
-desired = "model"
-initial_position = [0.1, 0.2, -1.3]
-initial_rotation_deg = [10, -5, 33.3]
-point_coordinates = "epipolar"
-desired_position = [0.01, 0.02, -0.5]
-desired_rotation_deg = [1, 2, 3]
-depth = 0.55
-[[task.point]]
-position = [1, 2, 3]
-[[task.point]]
-position = [-1, 0.5, 0]
-[controller]
-gain = 0.7
-interaction = "mean"
-dof = "all"
-gain_at_zero = 4.0
-gain_slope_at_zero = 30.0
-max_linear_speed = 0.25
-max_angular_speed = 0.5
-singular_threshold = 1e-4
-[errors]
-sensor_rotation_deg = [2, 1, -0.5]
-sensor_translation = [0.01, -0.002, 0.003]
-fx_scale = 1.02
-fy_scale = 0.98
-u0_offset = 15
-v0_offset = -7.5
-hand_eye_rotation_deg = [0.5, -0.25, 1]
-[[errors.laser]]
-rotation_deg = [0.1, 0.2, 0.3]
-translation = [0.001, 0, 0]
-[[errors.laser]]
-rotation_deg = [0, 0, 0]
-translation = [0, 0.001, 0]
-[[errors.laser]]
-rotation_deg = [-0.3, 0, 0.1]
-translation = [0, 0, -0.002]
-[simulation]
-mode = "discrete"
-t_final = 7.5
-period = 0.02
-rtol = 1e-7
-atol = 1e-9
-tolerance = 1e-5
-max_steps = 5000
-)";
-  return parse_scenario(text);
+  return load_scenario_file(std::string(SLVS_SOURCE_DIR) + "/tests/data/rich_scenario.toml");
 }
 
 }  // namespace slvs::testing

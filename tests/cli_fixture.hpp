@@ -2,7 +2,7 @@
 // a private working directory per test, shell quoting, running a command line with its exit code
 // and captured stdout/stderr, starting one without a shell (to see the signal that ended it),
 // small text utilities, and the checks the command tests share (a PNG file, a one-line error,
-// the entries and staging leftovers of the working directory).
+// the outputs of a study, the entries and staging leftovers of the working directory).
 #pragma once
 
 #include <fcntl.h>
@@ -185,6 +185,14 @@ class CliFixture : public ::testing::Test {
   void expect_files(const fs::path& sub, const std::vector<std::string>& names) const {
     for (const std::string& name : names)
       EXPECT_TRUE(fs::is_regular_file(dir_ / sub / name)) << sub / name;
+  }
+
+  // The rows of dir_ / out / <study>.csv, once the study's outputs are checked: <study>.csv,
+  // summary.json, scenario.toml and the plot <study>.png.
+  std::vector<std::string> study_rows(const fs::path& out, const std::string& study) const {
+    expect_files(out, {study + ".csv", "summary.json", "scenario.toml", study + ".png"});
+    expect_png(dir_ / out / (study + ".png"));
+    return lines(read_text(dir_ / out / (study + ".csv")));
   }
 
   // The names in dir_ (not below it), except those in `keep`.

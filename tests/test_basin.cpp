@@ -285,9 +285,7 @@ TEST_F(BasinCli, OutputsWithADepthAxis) {
                            " --grid tilt_x=-60:60:5 --grid tilt_y=-60:60:5 --grid depth=0.8:1.2:2"
                            " --threads 2 --out B");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  expect_files("B", {"basin.csv", "summary.json", "scenario.toml", "basin.png"});
-  expect_png(dir_ / "B" / "basin.png");
-  const auto rows = lines(read_text(dir_ / "B" / "basin.csv"));
+  const auto rows = study_rows("B", "basin");
   ASSERT_EQ(rows.size(), 51u);
   EXPECT_EQ(rows[0],
             "index,tilt_x_deg,tilt_y_deg,depth,class,reason,detail,t_converged,t_final,"

@@ -254,9 +254,7 @@ const std::string kScenarioArg = "--scenario " + sh_quote(kDefaultScenario);
 TEST_F(SweepCli, OneParameterOutputs) {
   const RunResult r = slvs("sweep " + kScenarioArg + " --param controller.gain=0.5:2:4 --out S");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  expect_files("S", {"sweep.csv", "summary.json", "scenario.toml", "sweep.png"});
-  expect_png(dir_ / "S" / "sweep.png");
-  const auto rows = lines(read_text(dir_ / "S" / "sweep.csv"));
+  const auto rows = study_rows("S", "sweep");
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0],
             "index,controller.gain,outcome,message,eq_kind,eq_tilt_deg,eq_depth,eq_tilt_error_deg,"

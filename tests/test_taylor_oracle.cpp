@@ -33,7 +33,9 @@
 #include <mpfi.h>
 #include <mpfr.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -126,26 +128,20 @@ struct Node {
   double lo = 0, hi = 0;  // kConst: lo; kWide: [lo, hi]
 };
 
-// The operator or function name of a binary operation or a function (Expr::str).
-const char* symbol(Op op) {
-  switch (op) {
-    case Op::kAdd:
-      return "+";
-    case Op::kSub:
-      return "-";
-    case Op::kMul:
-      return "*";
-    case Op::kDiv:
-      return "/";
-    case Op::kSqrt:
-      return "sqrt";
-    case Op::kAtan:
-      return "atan";
-    case Op::kSquare:
-      return "square";
-    default:
-      return "?";
-  }
+// How Expr::str writes each operation (the leaves are written by value): a binary operator
+// between its two operands, a function (the negation too) before its parenthesised operand.
+struct OpName {
+  Op op;
+  const char* name;
+  int operands;
+};
+constexpr OpName kOpNames[] = {
+    {Op::kAdd, "+", 2},     {Op::kSub, "-", 2},     {Op::kMul, "*", 2},         {Op::kDiv, "/", 2},
+    {Op::kSqrt, "sqrt", 1}, {Op::kAtan, "atan", 1}, {Op::kSquare, "square", 1}, {Op::kNeg, "-", 1}};
+
+const OpName& op_name(Op op) {
+  return *std::find_if(std::begin(kOpNames), std::end(kOpNames),
+                       [op](const OpName& o) { return o.op == op; });
 }
 
 struct Expr {
@@ -167,20 +163,13 @@ struct Expr {
       case Op::kWide:
         o << "[" << n.lo << ", " << n.hi << "]";
         break;
-      case Op::kAdd:
-      case Op::kSub:
-      case Op::kMul:
-      case Op::kDiv:
-        o << "(" << str(n.a) << " " << symbol(n.op) << " " << str(n.b) << ")";
-        break;
-      case Op::kSqrt:
-      case Op::kAtan:
-      case Op::kSquare:
-        o << symbol(n.op) << "(" << str(n.a) << ")";
-        break;
-      case Op::kNeg:
-        o << "-(" << str(n.a) << ")";
-        break;
+      default: {
+        const OpName& op = op_name(n.op);
+        if (op.operands == 2)
+          o << "(" << str(n.a) << " " << op.name << " " << str(n.b) << ")";
+        else
+          o << op.name << "(" << str(n.a) << ")";
+      }
     }
     return o.str();
   }

@@ -120,16 +120,10 @@ class MpfiInterval {
       mpfi_undefined_flag = true;
       return whole();
     }
-    MpfiInterval r;
-    mpfi_sqrt(r.v(), a.v());
-    r.check();
-    return r;
+    return checked_unary(mpfi_sqrt, a);
   }
   friend MpfiInterval square(const MpfiInterval& a) {
-    MpfiInterval r;
-    mpfi_sqr(r.v(), a.v());
-    r.check();
-    return r;
+    return checked_unary(mpfi_sqr, a);
   }
   friend MpfiInterval abs(const MpfiInterval& a) {
     MpfiInterval r;
@@ -137,10 +131,7 @@ class MpfiInterval {
     return r;
   }
   friend MpfiInterval atan(const MpfiInterval& a) {
-    MpfiInterval r;
-    mpfi_atan(r.v(), a.v());
-    r.check();
-    return r;
+    return checked_unary(mpfi_atan, a);
   }
   friend MpfiInterval hull(const MpfiInterval& a, const MpfiInterval& b) {
     MpfiInterval r;
@@ -173,6 +164,13 @@ class MpfiInterval {
   }
   void check() {
     if (mpfi_nan_p(v()) || mpfi_inf_p(v())) mpfi_undefined_flag = true;
+  }
+  // fn(a) (an MPFI function of one operand), checked.
+  static MpfiInterval checked_unary(int (*fn)(mpfi_ptr, mpfi_srcptr), const MpfiInterval& a) {
+    MpfiInterval r;
+    fn(r.v(), a.v());
+    r.check();
+    return r;
   }
   __mpfi_struct s_;
 };

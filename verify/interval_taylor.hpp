@@ -69,6 +69,21 @@ Model whole_model() {
   u.c = Model::FI::whole();
   return u;
 }
+// The operators a Taylor model derives from its own binary + - * / and ==, for Model derived
+// from ModelOperators<Model>: the compound assignments (u op= o is u = u op o), unary plus, !=.
+template <class Model>
+class ModelOperators {
+ public:
+  Model& operator+=(const Model& o) { return self() = self() + o; }
+  Model& operator-=(const Model& o) { return self() = self() - o; }
+  Model& operator*=(const Model& o) { return self() = self() * o; }
+  Model& operator/=(const Model& o) { return self() = self() / o; }
+  friend Model operator+(const Model& a) { return a; }
+  friend bool operator!=(const Model& a, const Model& b) { return !(a == b); }
+
+ private:
+  Model& self() { return static_cast<Model&>(*this); }
+};
 template <class I>
 void mark_undefined(const char* why) {
   if constexpr (std::is_same_v<I, FastInterval>)
@@ -76,10 +91,26 @@ void mark_undefined(const char* why) {
   else
     mark_undefined_for(I(0.0));
 }
+// The whole line, marked undefined (why: FastInterval's message).
+template <class Model>
+Model undefined_model(const char* why) {
+  mark_undefined<typename Model::FI>(why);
+  return whole_model<Model>();
+}
+// sqrt(a) when a's range A or its centre is not above 0: undefined when A is below 0 or the
+// centre is not above 0; else A touches 0, and the interval square root over A's non-negative
+// part (no polynomial part).
+template <class Model>
+Model sqrt_near_zero(const Model& a, const typename Model::FI& A) {
+  using FI = typename Model::FI;
+  if (A.upper() < 0.0 || !(a.c.lower() > 0.0))
+    return undefined_model<Model>("square root of a Taylor model below 0");
+  return Model(sqrt(FI(std::max(0.0, A.lower()), A.upper())));
+}
 }  // namespace taylor_detail
 
 template <int N, class I = FastInterval>
-class TaylorModel {
+class TaylorModel : public taylor_detail::ModelOperators<TaylorModel<N, I>> {
  public:
   using FI = I;
   FI c;
@@ -104,11 +135,6 @@ class TaylorModel {
   // u - c over the box (the linear part and the remainder).
   FI deviation() const { return linear_bound() + r; }
 
-  TaylorModel& operator+=(const TaylorModel& o) { return *this = *this + o; }
-  TaylorModel& operator-=(const TaylorModel& o) { return *this = *this - o; }
-  TaylorModel& operator*=(const TaylorModel& o) { return *this = *this * o; }
-  TaylorModel& operator/=(const TaylorModel& o) { return *this = *this / o; }
-
   friend TaylorModel operator+(const TaylorModel& a, const TaylorModel& b) {
     TaylorModel u;
     u.c = a.c + b.c;
@@ -130,7 +156,6 @@ class TaylorModel {
     u.r = -a.r;
     return u;
   }
-  friend TaylorModel operator+(const TaylorModel& a) { return a; }
   friend TaylorModel operator*(const TaylorModel& a, const TaylorModel& b) {
     bool a_const = true, b_const = true;
     for (int k = 0; k < N; ++k) {
@@ -160,7 +185,7 @@ class TaylorModel {
   friend TaylorModel reciprocal(const TaylorModel& a) {
     const FI A = a.range();
     if (A.contains_zero() || a.c.contains_zero()) {
-      return undefined("reciprocal of a Taylor model holding 0");
+      return taylor_detail::undefined_model<TaylorModel>("reciprocal of a Taylor model holding 0");
     }
     TaylorModel u;
     const FI c2 = square(a.c);
@@ -171,14 +196,7 @@ class TaylorModel {
   }
   friend TaylorModel sqrt(const TaylorModel& a) {
     const FI A = a.range();
-    if (!(A.lower() > 0.0) || !(a.c.lower() > 0.0)) {
-      if (A.upper() < 0.0 || !(a.c.lower() > 0.0))
-        return undefined("square root of a Taylor model below 0");
-      // Range touching 0: fall back to the interval square root (no linear part).
-      TaylorModel u;
-      u.c = sqrt(FI(std::max(0.0, A.lower()), A.upper()));
-      return u;
-    }
+    if (!(A.lower() > 0.0) || !(a.c.lower() > 0.0)) return taylor_detail::sqrt_near_zero(a, A);
     TaylorModel u;
     const FI s = sqrt(a.c);
     const FI two_s = FI(2.0) * s;
@@ -212,7 +230,6 @@ class TaylorModel {
       if (!(a.g[k] == b.g[k])) return false;
     return true;
   }
-  friend bool operator!=(const TaylorModel& a, const TaylorModel& b) { return !(a == b); }
 
  private:
   static bool zero(const FI& v) { return v.lower() == 0.0 && v.upper() == 0.0; }
@@ -221,12 +238,6 @@ class TaylorModel {
     u.c = a.c * s;
     for (int k = 0; k < N; ++k) u.g[k] = a.g[k] * s;
     u.r = a.r * s;
-    return u;
-  }
-  static TaylorModel undefined(const char* why) {
-    taylor_detail::mark_undefined<I>(why);
-    TaylorModel u;
-    u.c = FI::whole();
     return u;
   }
 };

@@ -29,7 +29,7 @@
 namespace slvs::inline verify {
 
 template <int N, class I = FastInterval>
-class TaylorModel2 {
+class TaylorModel2 : public taylor_detail::ModelOperators<TaylorModel2<N, I>> {
  public:
   using FI = I;
   static constexpr int kQuadratic = N * (N + 1) / 2;
@@ -74,11 +74,6 @@ class TaylorModel2 {
   FI deviation() const { return linear_range() + quadratic_range() + r; }
   FI range() const { return c + deviation(); }
 
-  TaylorModel2& operator+=(const TaylorModel2& o) { return *this = *this + o; }
-  TaylorModel2& operator-=(const TaylorModel2& o) { return *this = *this - o; }
-  TaylorModel2& operator*=(const TaylorModel2& o) { return *this = *this * o; }
-  TaylorModel2& operator/=(const TaylorModel2& o) { return *this = *this / o; }
-
   friend TaylorModel2 operator+(const TaylorModel2& a, const TaylorModel2& b) {
     TaylorModel2 u;
     u.c = a.c + b.c;
@@ -96,7 +91,6 @@ class TaylorModel2 {
     return u;
   }
   friend TaylorModel2 operator-(const TaylorModel2& a, const TaylorModel2& b) { return a + (-b); }
-  friend TaylorModel2 operator+(const TaylorModel2& a) { return a; }
 
   // a * b for a constant interval s.
   friend TaylorModel2 scaled(const TaylorModel2& a, const FI& s) {
@@ -135,7 +129,7 @@ class TaylorModel2 {
   friend TaylorModel2 reciprocal(const TaylorModel2& a) {
     const FI A = a.range();
     if (A.contains_zero() || a.c.contains_zero()) {
-      return undefined("reciprocal of a Taylor model holding 0");
+      return taylor_detail::undefined_model<TaylorModel2>("reciprocal of a Taylor model holding 0");
     }
     const FI ic = FI(1.0) / a.c;
     if (a.is_constant()) return TaylorModel2(ic);
@@ -147,12 +141,7 @@ class TaylorModel2 {
   }
   friend TaylorModel2 sqrt(const TaylorModel2& a) {
     const FI A = a.range();
-    if (!(A.lower() > 0.0) || !(a.c.lower() > 0.0)) {
-      if (A.upper() < 0.0 || !(a.c.lower() > 0.0))
-        return undefined("square root of a Taylor model below 0");
-      // Range touching 0: the interval square root (no polynomial part).
-      return TaylorModel2(sqrt(FI(std::max(0.0, A.lower()), A.upper())));
-    }
+    if (!(A.lower() > 0.0) || !(a.c.lower() > 0.0)) return taylor_detail::sqrt_near_zero(a, A);
     const FI s = sqrt(a.c);
     if (a.is_constant()) return TaylorModel2(s);
     const TaylorModel2 d = a.centred();
@@ -184,7 +173,6 @@ class TaylorModel2 {
       if (!(a.h[q] == b.h[q])) return false;
     return true;
   }
-  friend bool operator!=(const TaylorModel2& a, const TaylorModel2& b) { return !(a == b); }
 
  private:
   static bool zero(const FI& v) { return v.lower() == 0.0 && v.upper() == 0.0; }
@@ -197,10 +185,6 @@ class TaylorModel2 {
     TaylorModel2 d = *this;
     d.c = FI(0.0);
     return d;
-  }
-  static TaylorModel2 undefined(const char* why) {
-    taylor_detail::mark_undefined<I>(why);
-    return whole();
   }
 };
 

@@ -3,6 +3,7 @@
 #include <slvs/analysis/point_cells.hpp>
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <set>
 
@@ -190,19 +191,20 @@ BasinPoint basin_point(const BasinSetup& setup, const BasinOptions& o, std::size
   return p;
 }
 
+namespace {
+// The columns of a start's simulation (empty cells for an invalid start).
+constexpr const char* kSimulationColumns[] = {"t_converged", "t_final",        "final_error_norm",
+                                              "final_speed", "final_tilt_deg", "final_depth",
+                                              "steps"};
+}  // namespace
+
 std::vector<std::string> basin_columns(const BasinOptions& o) {
   std::vector<std::string> c{"index", "tilt_x_deg", "tilt_y_deg", "depth"};
   for (const ParamRange& r : o.params) c.push_back(r.key);
-  for (const char* name :
-       {"class", "reason", "detail", "t_converged", "t_final", "final_error_norm", "final_speed",
-        "final_tilt_deg", "final_depth", "steps"})
-    c.push_back(name);
+  c.insert(c.end(), {"class", "reason", "detail"});
+  c.insert(c.end(), std::begin(kSimulationColumns), std::end(kSimulationColumns));
   return c;
 }
-
-namespace {
-constexpr int kSimulationCells = 7;  // t_converged ... steps
-}  // namespace
 
 std::string basin_cells(const BasinPoint& p) {
   CellWriter c;
@@ -212,7 +214,7 @@ std::string basin_cells(const BasinPoint& p) {
   c.text(to_string(p.reason));
   c.text(p.detail);
   if (p.cls == BasinClass::kInvalid) {  // no simulation
-    c.empty(kSimulationCells);
+    c.empty(int(std::size(kSimulationColumns)));
     return c.take();
   }
   c.optional_number(p.cls == BasinClass::kConverged ? std::optional(p.t_final)  // t_converged
@@ -234,7 +236,7 @@ BasinPoint basin_point_from_row(std::string_view row, std::size_t parameters) {
   p.reason = c.choice<StopReason>();
   p.detail = c.text();
   if (p.cls == BasinClass::kInvalid) {
-    c.skip(kSimulationCells);
+    c.skip(int(std::size(kSimulationColumns)));
   } else {
     (void)c.optional_number();  // t_converged: t_final when converged
     for (double* v :

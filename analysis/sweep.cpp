@@ -3,6 +3,7 @@
 #include <slvs/analysis/point_analysis.hpp>
 
 #include <cmath>
+#include <iterator>
 #include <set>
 
 #include <slvs/scenario/scenario_toml.hpp>
@@ -101,15 +102,20 @@ SweepPoint sweep_point(const Scenario& base, const SweepOptions& o,
   return p;
 }
 
+namespace {
+// The columns of a point's analysis (empty cells for a point whose analysis failed).
+constexpr const char* kAnalysisColumns[] = {
+    "eq_kind",         "eq_tilt_deg",        "eq_depth",        "eq_tilt_error_deg",
+    "eq_depth_error",  "eq_error_norm",      "stability",       "stability_max_real",
+    "lhat_l_min_real", "sim_reason",         "sim_detail",      "sim_converged",
+    "sim_t_final",     "sim_final_tilt_deg", "sim_final_depth", "sim_final_error_norm"};
+}  // namespace
+
 std::vector<std::string> sweep_columns(const SweepOptions& o) {
   std::vector<std::string> c{"index"};
   for (const ParamRange& r : o.params) c.push_back(r.key);
-  for (const char* name :
-       {"outcome", "message", "eq_kind", "eq_tilt_deg", "eq_depth", "eq_tilt_error_deg",
-        "eq_depth_error", "eq_error_norm", "stability", "stability_max_real", "lhat_l_min_real",
-        "sim_reason", "sim_detail", "sim_converged", "sim_t_final", "sim_final_tilt_deg",
-        "sim_final_depth", "sim_final_error_norm"})
-    c.push_back(name);
+  c.insert(c.end(), {"outcome", "message"});
+  c.insert(c.end(), std::begin(kAnalysisColumns), std::end(kAnalysisColumns));
   return c;
 }
 
@@ -137,17 +143,13 @@ SweepRecord sweep_record(const SweepPoint& p) {
   return r;
 }
 
-namespace {
-constexpr int kAnalysisCells = 16;  // eq_kind ... sim_final_error_norm
-}  // namespace
-
 std::string sweep_cells(const SweepRecord& r) {
   CellWriter c;
   for (const double v : r.values) c.number(v);
   c.text(to_string(r.outcome));
   c.text(r.message);
   if (r.outcome != SweepOutcome::kOk) {
-    c.empty(kAnalysisCells);
+    c.empty(int(std::size(kAnalysisColumns)));
     return c.take();
   }
   c.text(to_string(r.eq_kind));
@@ -174,7 +176,7 @@ SweepRecord sweep_record_from_row(std::string_view row, std::size_t parameters) 
   r.outcome = c.choice<SweepOutcome>();
   r.message = c.text();
   if (r.outcome != SweepOutcome::kOk) {
-    c.skip(kAnalysisCells);
+    c.skip(int(std::size(kAnalysisColumns)));
   } else {
     r.eq_kind = c.choice<EquilibriumKind>();
     for (auto* v :

@@ -55,25 +55,21 @@ TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {
   EXPECT_FALSE(enum_from_string<Enum>("no such name").has_value());
 }
 
+// Names pinned as files and outputs write them: a table out of step with its enum fails here.
+// (tests/test_scenario.cpp RichFileValues pins the scenario enums through a file.)
 TEST(EnumNames, NamesAreTheWrittenOnes) {
-  // Names pinned as files and outputs write them: a table out of step with its enum fails here.
   EXPECT_STREQ(to_string(FeatureSetKind::kObjectPoints), "object_points");
-  EXPECT_STREQ(to_string(SurfaceType::kHyperbolicCylinder), "hyperbolic_cylinder");
-  EXPECT_STREQ(to_string(SensorLayout::kExplicit), "explicit");
-  EXPECT_STREQ(to_string(DesiredSource::kModel), "model");
-  EXPECT_STREQ(to_string(PointCoordinates::kEpipolar), "epipolar");
-  EXPECT_STREQ(to_string(DepthChoice::kTrue), "true");
-  EXPECT_STREQ(to_string(InteractionChoice::kMean), "mean");
-  EXPECT_STREQ(to_string(ControlledDof::kAll), "all");
-  EXPECT_STREQ(to_string(SimulationMode::kDiscrete), "discrete");
+  EXPECT_EQ(enum_from_string<DepthChoice>("true"), DepthChoice::kTrue);
   EXPECT_STREQ(to_string(SpotStatus::kBehindCamera), "behind_camera");
+  EXPECT_STREQ(to_string(StopReason::kNone), "");
   EXPECT_STREQ(to_string(StopReason::kDetectionFailed), "detection_failed");
   EXPECT_STREQ(to_string(BoxVerdict::kDecrease), "decrease");
   EXPECT_STREQ(to_string(ServoParameter::kV0Offset), "errors.v0_offset");
+  EXPECT_EQ(servo_parameter_from_key("fx_scale"), ServoParameter::kFxScale);
+  EXPECT_EQ(servo_parameter_from_key("controller.gain"), ServoParameter::kGain);
   EXPECT_EQ(enum_names<SurfaceType>(),
             "plane, sphere, elliptic_cylinder, hyperbolic_cylinder, quadric");
   EXPECT_FALSE(enum_from_string<SurfaceType>("Plane").has_value());  // case-sensitive
-  EXPECT_FALSE(enum_from_string<SurfaceType>("cone").has_value());
 }
 
 }  // namespace

@@ -258,18 +258,27 @@ using testing::rich_scenario;
 TEST(Scenario, RichFileValues) {
   const Scenario s = rich_scenario();
   EXPECT_EQ(s.name, "rich \"one\" \\ test");
+  // The enum values the file names ("explicit", "hyperbolic_cylinder", ...).
+  EXPECT_EQ(s.sensor.layout, SensorLayout::kExplicit);
   EXPECT_EQ(s.sensor.lasers.size(), 3u);
   EXPECT_NEAR(s.sensor.lasers[1].direction.norm(), 1.0, 1e-15);
   EXPECT_NEAR(s.sensor.lasers[1].direction.y() / s.sensor.lasers[1].direction.z(), 3.0 / 7.0,
               1e-15);
+  EXPECT_EQ(s.surface.type, SurfaceType::kHyperbolicCylinder);
   EXPECT_NEAR(s.surface.normal.norm(), 1.0, 1e-15);
   EXPECT_NEAR(s.surface.axis.norm(), 1.0, 1e-15);
   EXPECT_NEAR(s.surface.major_direction.norm(), 1.0, 1e-15);
   EXPECT_EQ(s.surface.Q(0, 1), 0.2);
+  EXPECT_EQ(s.task.features, FeatureSetKind::kPoints);
+  EXPECT_EQ(s.task.desired, DesiredSource::kModel);
+  EXPECT_EQ(s.task.point_coordinates, PointCoordinates::kEpipolar);
   EXPECT_EQ(s.task.depth, DepthChoice::kConstant);
   EXPECT_EQ(s.task.depth_value, 0.55);
   EXPECT_EQ(s.task.points.size(), 2u);
+  EXPECT_EQ(s.controller.interaction, InteractionChoice::kMean);
+  EXPECT_EQ(s.controller.dof, ControlledDof::kAll);
   EXPECT_EQ(s.errors.u0_offset, 15.0);  // integer accepted where a float is expected
+  EXPECT_EQ(s.simulation.mode, SimulationMode::kDiscrete);
   EXPECT_EQ(s.simulation.max_steps, 5000);
 }
 

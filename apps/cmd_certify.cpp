@@ -171,12 +171,21 @@ int run(const CertifyCli& cli) {
   if (r.counterexamples.empty()) {
     std::cout << "  counterexamples: none found\n";
   } else {
-    for (const Counterexample& c : r.counterexamples) {
+    for (std::size_t k = 0; k < r.counterexamples.size(); ++k) {
+      const Counterexample& c = r.counterexamples[k];
       std::cout << "  counterexample (" << to_string(c.kind) << "): V = " << c.V
                 << ", dV/dt = " << c.Vdot << ", margin = " << c.margin << " at z = (";
       for (int i = 0; i < c.z.size(); ++i) std::cout << (i ? ", " : "") << c.z(i);
       std::cout << ")\n";
+      if (k < cert.counterexample_checks.size())
+        std::cout << "    full pose: "
+                  << (cert.counterexample_checks[k].confirmed ? "confirmed" : "NOT confirmed")
+                  << ": " << cert.counterexample_checks[k].detail << "\n";
     }
+    std::cout << "  falsification bound confirmed by the full-pose simulator: "
+              << (std::isfinite(cert.confirmed_bound) ? std::to_string(cert.confirmed_bound)
+                                                      : std::string("none"))
+              << "\n";
   }
   std::cout << "  outputs:     " << outputs.listing() << std::endl;
   return r.verdict == CertifyVerdict::kCertified ? 0 : 1;

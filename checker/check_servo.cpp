@@ -13,8 +13,8 @@
 #include <mutex>
 #include <stdexcept>
 
-#include <slvs/model/se3.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
+#include <slvs/servo/plane_rate.hpp>
 #include <slvs/servo/servo_system.hpp>
 #include <slvs/verify/interval_servo_loop.hpp>
 #include <slvs/verify/interval_servo_models.hpp>
@@ -353,27 +353,18 @@ std::shared_ptr<const ServoSystem> ServoChecked::system_at(const Eigen::VectorXd
   return systems_.emplace(key, std::move(sys)).first->second;
 }
 
-// The full-pose simulator at (x, p): the camera pose whose true plane is x, the screw the
-// controller applies there (evaluate_pose, the simulator's own code), and the plane's rate by a
-// central difference of the plane seen after moving the camera by exp(+-h v), as the full-pose
-// plant moves it. Error: h^2 |x'''| / 6 + 2^-52 |x| / h, about 1e-11 at h = 1e-5 s for the rates
-// and third derivatives of order 1 met here; the tolerance 1e-7 (1 + |f|) leaves four orders.
+// The full-pose simulator at (x, p) (full_pose_plane_rate: the screw evaluate_pose applies at the
+// pose whose true plane is x, the plane's rate by a central difference of exp(+-h v), error
+// about 1e-11 at h = 1e-5 s); the tolerance 1e-7 (1 + |f|) leaves four orders.
 Sample ServoChecked::sample(const Eigen::VectorXd& z) {
   Sample out;
   try {
     const std::shared_ptr<const ServoSystem> sys = system_at(z.tail(parameters()));
-    const Eigen::Vector3d x = z.head<3>();
-    const Pose<double> pose = pose_for_plane(*sys, x);
-    const Evaluation ev = evaluate_pose(*sys, pose, ImageBorder::kHard);
+    const FullPosePlaneRate rate = full_pose_plane_rate(*sys, z.head<3>());
     out.defined = true;
-    out.valid = ev.valid;
-    if (!ev.valid) return out;
-    const double h = 1e-5;
-    auto plane_after = [&](double t) {
-      const PlaneDepth<double> q = plane_in_camera(*sys, pose * se3_exp<double>(ev.v_applied * t));
-      return Eigen::Vector3d(q.alpha, q.beta, q.gamma);
-    };
-    out.f = (plane_after(h) - plane_after(-h)) / (2.0 * h);
+    out.valid = rate.evaluation.valid;
+    if (!out.valid) return out;
+    out.f = rate.f;
     out.tolerance = 1e-7 * (1.0 + out.f.cwiseAbs().maxCoeff());
   } catch (const std::exception& e) {
     out.defined = false;

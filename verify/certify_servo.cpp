@@ -15,6 +15,7 @@
 #include <slvs/parallel/analysis_error.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/verify/certify_json.hpp>
+#include <slvs/verify/counterexample_check.hpp>
 #include <slvs/verify/lyapunov.hpp>
 
 namespace slvs::inline verify {
@@ -428,6 +429,11 @@ ServoCertificate certify_servo(const Scenario& scenario,
   ServoCertificationProblem problem(model, pbox, cand, options.certify.safety);
   cert.result = certify(problem, options.certify);
   cert.parameter_boxes = model.cache_misses();
+  for (const Counterexample& c : cert.result.counterexamples) {
+    const CounterexampleCheck check = check_counterexample_full_pose(scenario, parameters, cand, c);
+    if (check.confirmed && !(check.V >= cert.confirmed_bound)) cert.confirmed_bound = check.V;
+    cert.counterexample_checks.push_back(check);
+  }
   cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cert;
 }
@@ -516,6 +522,16 @@ std::string certificate_json(const ServoCertificate& cert) {
                       {"decay_rate", cert.decay_rate},
                       {"improve_volume_gain", cert.improve_gain}};
   certificate_parts::put_result(out, r);
+  for (std::size_t k = 0; k < cert.counterexample_checks.size(); ++k) {
+    const CounterexampleCheck& c = cert.counterexample_checks[k];
+    out["counterexamples"][k]["full_pose"] = {
+        {"confirmed", c.confirmed},
+        {"V", std::isfinite(c.V) ? json(c.V) : json(nullptr)},
+        {"Vdot", std::isfinite(c.Vdot) ? json(c.Vdot) : json(nullptr)},
+        {"detail", c.detail}};
+  }
+  out["falsification_bound_confirmed"] =
+      std::isfinite(cert.confirmed_bound) ? json(cert.confirmed_bound) : json(nullptr);
   return out.dump(1) + "\n";
 }
 

@@ -14,6 +14,7 @@
 //              check near x*.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,14 @@ struct ServoCertifyOptions {
   CertifyOptions certify;
 };
 
+// A counterexample as the full-pose simulator sees it (counterexample_check.hpp).
+struct CounterexampleCheck {
+  bool confirmed = false;
+  double V = std::numeric_limits<double>::quiet_NaN();     // V where the simulator confirmed it
+  double Vdot = std::numeric_limits<double>::quiet_NaN();  // decrease: its dV/dt there
+  std::string detail;                                      // what the simulator saw
+};
+
 struct ServoCertificate {
   std::string scenario_toml;  // the effective scenario (scenario_to_toml)
   std::vector<ServoParameterRange> parameters;
@@ -109,6 +118,10 @@ struct ServoCertificate {
   double decay_rate = 0.0;    // worst (dV/dt)/V of the linearisations over the parameter box
   double improve_gain = 1.0;  // estimated volume gain of the improved P (1: not improved)
   CertifyResult result;
+  // result.counterexamples re-examined by the full-pose simulator, in the same order, and the
+  // smallest V of a confirmed one (NaN: none confirmed).
+  std::vector<CounterexampleCheck> counterexample_checks;
+  double confirmed_bound = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;
   long parameter_boxes = 0;  // distinct parameter boxes met (stage cache misses)
 };

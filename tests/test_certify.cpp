@@ -153,17 +153,13 @@ TEST(CertifyKnownAnswers, ParriloWithinTwoPercentBelow) {
 #include <slvs/servo/simulate.hpp>
 #include <slvs/verify/certify_servo.hpp>
 
+#include "certify_builders.hpp"
 #include "scenario_builders.hpp"
 
 namespace slvs {
 namespace {
 
-std::vector<ServoParameterRange> calibration_box(double focal, double pixels) {
-  return {{ServoParameter::kFxScale, 1.0 - focal, 1.0 + focal},
-          {ServoParameter::kFyScale, 1.0 - focal, 1.0 + focal},
-          {ServoParameter::kU0Offset, -pixels, pixels},
-          {ServoParameter::kV0Offset, -pixels, pixels}};
-}
+using testing::calibration_box;
 
 // A work budget (boxes), never a time budget: the verdict is the same on any machine.
 ServoCertificate certify_box(double focal, double pixels, long work, double level = 0.0) {

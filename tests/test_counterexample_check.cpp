@@ -8,17 +8,13 @@
 #include <slvs/verify/certify_servo.hpp>
 #include <slvs/verify/counterexample_check.hpp>
 
+#include "certify_builders.hpp"
 #include "scenario_builders.hpp"
 
 namespace slvs {
 namespace {
 
-std::vector<ServoParameterRange> calibration_box(double focal, double pixels) {
-  return {{ServoParameter::kFxScale, 1.0 - focal, 1.0 + focal},
-          {ServoParameter::kFyScale, 1.0 - focal, 1.0 + focal},
-          {ServoParameter::kU0Offset, -pixels, pixels},
-          {ServoParameter::kV0Offset, -pixels, pixels}};
-}
+using testing::calibration_box;
 
 // The target box (+-10 %, +-10 px); a small work budget, since only the falsification
 // (which the budget does not bound) matters here.

@@ -99,7 +99,6 @@ TEST(EnclosureWidth, DecreaseOnTheLevelSetByParameterBox) {
   const std::vector<ServoParameter> keys = {ServoParameter::kFxScale, ServoParameter::kFyScale,
                                             ServoParameter::kU0Offset, ServoParameter::kV0Offset};
   const ServoIntervalModel model(testing::decoupled_taught_scenario(), keys);
-  const Eigen::Vector3d xd = model.desired_plane();
   // A box the certifier proves to 99 % of its bound, and a corner cell of the target box that
   // it cuts into 4,096 parameter cells and proves to 0.6 % (measured with slvs certify,
   // --max-boxes 100000).

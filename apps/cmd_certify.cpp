@@ -41,6 +41,7 @@ struct CertifyCli {
   ScenarioInput input;
   std::vector<std::string> params;
   std::string lyapunov = "quadratic";
+  std::string p_choice = "auto";
   OutputOption out;
   int slice_points = 15;
   bool no_plot = false;
@@ -133,6 +134,11 @@ int run(const CertifyCli& cli) {
   if (!kind)
     throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
   options.kind = *kind;
+  const std::optional<PChoice> p_choice = enum_from_string<PChoice>(cli.p_choice);
+  if (!p_choice)
+    throw AnalysisError("--p-choice: expected one of " + enum_names<PChoice>() + ", got '" +
+                        cli.p_choice + "'");
+  options.p_choice = *p_choice;
   check_certify_options(options.certify);
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
   CommandOutputs::probe(out, "certify");
@@ -240,6 +246,11 @@ const Command<CertifyCli> kCertify(
                       "depend on it)")
           ->type_name("T");
       sub->add_flag("--improve", cli->options.improve, "Improve the quadratic P by NLopt first");
+      sub->add_option("--p-choice", cli->p_choice,
+                      "The quadratic candidate's P: auto (the centre's Lyapunov P when it decays "
+                      "on every sampled linearisation, else robust), centre, robust")
+          ->type_name("auto|centre|robust")
+          ->capture_default_str();
       sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
           ->type_name("N")
           ->check(CLI::Range(2, 200));

@@ -245,6 +245,38 @@ TEST(CertifyServo, LadderReachesTheFalsificationBound) {
   }
 }
 
+// The choice of P on a corner cell of the target box (fx, fy in [0.9, 0.92], u0, v0 in
+// [-10, -8] px). There the centre's Lyapunov P decays on every sampled linearisation, so "auto"
+// keeps it, but on its level sets V barely decreases along +gamma for some p
+// (tests/test_enclosure_width.cpp). Measured here with a work budget of 30,000 boxes:
+// * default cap of 4,096 parameter cells: auto c = 3.7e-5, its probes splitting the parameters
+//   to the cap (50 s, 46 s of it in the local check); robust c = 7.9e-4 (3 s);
+// * cap of 256 cells (this test, so that it stays short): auto c = 6.0e-4, robust 7.9e-4.
+// So the robust P is better here, but most of the factor at the default cap comes from the
+// partition, which over-splits with the centre's P.
+TEST(CertifyServo, RobustPChoiceOnACornerCellOfTheTargetBox) {
+  const std::vector<ServoParameterRange> cell = {{ServoParameter::kFxScale, 0.9, 0.92},
+                                                 {ServoParameter::kFyScale, 0.9, 0.92},
+                                                 {ServoParameter::kU0Offset, -10.0, -8.0},
+                                                 {ServoParameter::kV0Offset, -10.0, -8.0}};
+  auto run = [&](PChoice choice) {
+    ServoCertifyOptions opt;
+    opt.p_choice = choice;
+    opt.certify.work_budget = 30'000;
+    opt.certify.max_parameter_cells = 256;
+    return certify_servo(testing::decoupled_taught_scenario(), cell, opt);
+  };
+  const ServoCertificate automatic = run(PChoice::kAuto), robust = run(PChoice::kRobust);
+  print("corner cell, auto P", automatic);
+  print("corner cell, robust P", robust);
+  EXPECT_EQ(automatic.P_method, "lyapunov");
+  EXPECT_EQ(robust.P_method, "robust_lyapunov");
+  EXPECT_LT(robust.decay_rate, automatic.decay_rate);
+  ASSERT_EQ(robust.result.verdict, CertifyVerdict::kCertified) << robust.result.detail;
+  EXPECT_GT(robust.result.level, automatic.result.level);
+  EXPECT_LE(robust.result.level, robust.result.falsification_bound);
+}
+
 // The budget also bounds the local check: on the target box its first proof (eps = 1e-4 c)
 // needs a box per parameter cell (about 700 cells) and more, and with a work budget of 200 boxes
 // the run stops there and says so, after the same work on any machine.

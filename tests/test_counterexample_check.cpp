@@ -65,7 +65,9 @@ TEST(CounterexampleCheck, ForgedCounterexamplesAreNotConfirmed) {
     const CounterexampleCheck check = check_counterexample_full_pose(
         testing::decoupled_taught_scenario(), box, cert.candidate, forged);
     EXPECT_FALSE(check.confirmed) << to_string(kind) << ": " << check.detail;
-    if (kind == CounterexampleKind::kDecrease) EXPECT_LT(check.Vdot, 0.0);
+    if (kind == CounterexampleKind::kDecrease) {
+      EXPECT_LT(check.Vdot, 0.0);
+    }
   }
   // A start that is no plane is not checked, and says why.
   forged.z.head<3>() << std::nan(""), 0.0, 0.5;

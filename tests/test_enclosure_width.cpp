@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <utility>
 
 #include <slvs/verify/certify_servo.hpp>
 #include <slvs/verify/interval_servo.hpp>
@@ -29,6 +30,21 @@ IntervalVector interval_box(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi
   return b;
 }
 
+// Sample k of a box of (x, p): x uniform; p at the 16 corners first, then uniform.
+std::pair<Eigen::Vector3d, Eigen::Vector4d> sample(int k, const Eigen::Vector3d& x_lo,
+                                                   const Eigen::Vector3d& x_hi,
+                                                   const Eigen::Vector4d& p_lo,
+                                                   const Eigen::Vector4d& p_hi,
+                                                   std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::Vector3d x;
+  Eigen::Vector4d p;
+  for (int i = 0; i < 3; ++i) x(i) = x_lo(i) + u(rng) * (x_hi(i) - x_lo(i));
+  for (int i = 0; i < 4; ++i)
+    p(i) = p_lo(i) + (k < 16 ? (k >> i & 1) : u(rng)) * (p_hi(i) - p_lo(i));
+  return {x, p};
+}
+
 TEST(EnclosureWidth, SamplesInsideAndOverestimationByParameterBox) {
   const ServoIntervalModel model(testing::decoupled_taught_scenario(),
                                  {ServoParameter::kFxScale, ServoParameter::kFyScale,
@@ -46,7 +62,6 @@ TEST(EnclosureWidth, SamplesInsideAndOverestimationByParameterBox) {
       {"fx [0.9, 0.92], pp [-10, -8]", 0.9, 0.92, -10.0, -8.0},
   };
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   for (const ParameterBox& b : boxes) {
     const Eigen::Vector4d p_lo(b.focal_lo, b.focal_lo, b.pp_lo, b.pp_lo),
         p_hi(b.focal_hi, b.focal_hi, b.pp_hi, b.pp_hi);
@@ -57,11 +72,7 @@ TEST(EnclosureWidth, SamplesInsideAndOverestimationByParameterBox) {
     Eigen::MatrixXd g_min = Eigen::MatrixXd::Constant(stage.G.rows(), stage.G.cols(), 1e300),
                     g_max = -g_min;
     for (int k = 0; k < 400; ++k) {
-      Eigen::Vector3d x;
-      Eigen::Vector4d p;
-      for (int i = 0; i < 3; ++i) x(i) = x_lo(i) + u(rng) * (x_hi(i) - x_lo(i));
-      for (int i = 0; i < 4; ++i)
-        p(i) = p_lo(i) + (k < 16 ? (k >> i & 1) : u(rng)) * (p_hi(i) - p_lo(i));
+      const auto [x, p] = sample(k, x_lo, x_hi, p_lo, p_hi, rng);
       const ServoPoint pt = model.evaluate(x, p);
       ASSERT_TRUE(pt.defined);
       for (int i = 0; i < 3; ++i) {
@@ -107,7 +118,6 @@ TEST(EnclosureWidth, DecreaseOnTheLevelSetByParameterBox) {
       {"fx [0.9, 0.92], pp [-10, -8]", 0.9, 0.92, -10.0, -8.0},
   };
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   for (const ParameterBox& b : boxes) {
     const std::vector<ServoParameterRange> ranges = {{keys[0], b.focal_lo, b.focal_hi},
                                                      {keys[1], b.focal_lo, b.focal_hi},
@@ -134,11 +144,7 @@ TEST(EnclosureWidth, DecreaseOnTheLevelSetByParameterBox) {
       ASSERT_TRUE(box.defined) << b.name;
       double sampled_max = -1e300, sampled_min = 1e300;
       for (int k = 0; k < 200; ++k) {
-        Eigen::Vector3d x;
-        Eigen::Vector4d p;
-        for (int i = 0; i < 3; ++i) x(i) = x_lo(i) + u(rng) * (x_hi(i) - x_lo(i));
-        for (int i = 0; i < 4; ++i)
-          p(i) = p_lo(i) + (k < 16 ? (k >> i & 1) : u(rng)) * (p_hi(i) - p_lo(i));
+        const auto [x, p] = sample(k, x_lo, x_hi, p_lo, p_hi, rng);
         const ServoPoint pt = model.evaluate(x, p);
         ASSERT_TRUE(pt.defined);
         const Eigen::Vector3d dx = x - cand.center;

@@ -32,7 +32,7 @@ using NamedEnums =
                      SimulationMode, StopReason, PlantKind, EquilibriumKind, EquilibriumMethod,
                      StabilityVerdict, StabilityModel, SweepOutcome, BasinClass, LayoutObjective,
                      LayoutStartKind, DetectionStatus, BlobRejection, BoxVerdict, EquilibriumProof,
-                     CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter>;
+                     CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter, PChoice>;
 TYPED_TEST_SUITE(EnumNames, NamedEnums);
 
 TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {

@@ -385,7 +385,9 @@ ServoCertificate certify_servo(const Scenario& scenario,
       -0.1 *
       std::abs(
           Eigen::EigenSolver<Eigen::Matrix3d>(cert.linearisation).eigenvalues().real().maxCoeff());
-  if (!(rate_lyapunov < wanted)) {
+  const bool robust = options.p_choice == PChoice::kRobust ||
+                      (options.p_choice == PChoice::kAuto && !(rate_lyapunov < wanted));
+  if (robust) {
     const Eigen::MatrixXd Pr = robust_lyapunov(cand.P, As, 6000, options.certify.seed);
     if (decay_rate(Pr, As) < rate_lyapunov) {
       cand.P = Pr;

@@ -93,8 +93,22 @@ class ServoCertificationProblem : public CertificationProblem {
   bool cached_jacobian_ = false;
 };
 
+// Which P the quadratic candidate starts from (before --improve):
+//   auto:   the centre's Lyapunov P (A' P + P A = -I at (x*, p_centre)) when it decays on every
+//           sampled linearisation of the parameter box with a margin, else the robust P;
+//   centre: the centre's Lyapunov P;
+//   robust: the P minimising the worst decay rate over the sampled linearisations
+//           (robust_lyapunov), kept only when it is better than the centre's.
+// docs/certify.md section 8 has measurements: on corner cells of the target box "robust"
+// certifies far larger levels than "auto" keeps.
+enum class PChoice { kAuto, kCentre, kRobust };
+constexpr auto names_of(PChoice) {
+  return names_in_order<PChoice>({"auto", "centre", "robust"});
+}
+
 struct ServoCertifyOptions {
   CandidateKind kind = CandidateKind::kQuadratic;
+  PChoice p_choice = PChoice::kAuto;
   bool improve = false;  // improve the quadratic P by NLopt before certifying
   CertifyOptions certify;
 };

@@ -40,14 +40,12 @@ namespace {
 struct CertifyCli {
   ScenarioInput input;
   std::vector<std::string> params;
-  std::string lyapunov = "quadratic";
-  std::string p_choice = "auto";
   OutputOption out;
   int slice_points = 15;
   bool no_plot = false;
   bool quiet = false;
-  // --improve, --budget, --max-boxes, --level, --threads bound here (checked by
-  // check_certify_options); threads default to 0, all cores.
+  // --lyapunov, --p-choice, --improve, --budget, --max-boxes, --level, --threads bound here
+  // (checked by check_certify_options); threads default to 0, all cores.
   ServoCertifyOptions options = [] {
     ServoCertifyOptions o;
     o.certify.threads = 0;
@@ -130,15 +128,6 @@ int run(const CertifyCli& cli) {
   const Scenario base = cli.input.load();
   const std::vector<ServoParameterRange> ranges = parse_servo_parameter_ranges(cli.params);
   ServoCertifyOptions options = cli.options;
-  const std::optional<CandidateKind> kind = enum_from_string<CandidateKind>(cli.lyapunov);
-  if (!kind)
-    throw AnalysisError("--lyapunov: expected quadratic or error, got '" + cli.lyapunov + "'");
-  options.kind = *kind;
-  const std::optional<PChoice> p_choice = enum_from_string<PChoice>(cli.p_choice);
-  if (!p_choice)
-    throw AnalysisError("--p-choice: expected one of " + enum_names<PChoice>() + ", got '" +
-                        cli.p_choice + "'");
-  options.p_choice = *p_choice;
   check_certify_options(options.certify);
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
   CommandOutputs::probe(out, "certify");
@@ -234,9 +223,8 @@ const Command<CertifyCli> kCertify(
                           "Parameter box: errors.fx_scale, errors.fy_scale, errors.u0_offset, "
                           "errors.v0_offset, controller.gain",
                           "KEY=LO:HI");
-      sub->add_option("--lyapunov", cli->lyapunov,
-                      "Candidate: quadratic (Lyapunov equation) or error (|e|^2)")
-          ->type_name("quadratic|error");
+      add_enum_option(*sub, "--lyapunov", cli->options.kind,
+                      "Candidate: quadratic (Lyapunov equation) or error (|e|^2)");
       add_budget_options(*sub, cli->options.certify);
       sub->add_option("--level", cli->options.certify.level,
                       "Certify this level c (refused if anything fails) instead of the largest")
@@ -246,11 +234,9 @@ const Command<CertifyCli> kCertify(
                       "depend on it)")
           ->type_name("T");
       sub->add_flag("--improve", cli->options.improve, "Improve the quadratic P by NLopt first");
-      sub->add_option("--p-choice", cli->p_choice,
+      add_enum_option(*sub, "--p-choice", cli->options.p_choice,
                       "The quadratic candidate's P: auto (the centre's Lyapunov P when it decays "
-                      "on every sampled linearisation, else robust), centre, robust")
-          ->type_name("auto|centre|robust")
-          ->capture_default_str();
+                      "on every sampled linearisation, else robust), centre, robust");
       sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
           ->type_name("N")
           ->check(CLI::Range(2, 200));

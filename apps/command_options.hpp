@@ -12,11 +12,13 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <slvs/io/output_files.hpp>
+#include <slvs/model/enum_names.hpp>
 #include <slvs/scenario/scenario.hpp>
 #include <slvs/vision/detect.hpp>
 #include <slvs/vision/render.hpp>
@@ -43,6 +45,30 @@ struct OutputOption {
 void add_out_option(CLI::App& command, OutputOption& out, const std::string& shown_default);
 
 void add_quiet_flag(CLI::App& command, bool& quiet);
+
+// --NAME VALUE for an enum with a name table (model/enum_names.hpp), bound straight into
+// `target`: VALUE one of its names, anything else refused while parsing ("NAME: expected one of
+// a, b, got 'x'"). --help shows the names and target's value as the default.
+template <NamedEnum Enum>
+CLI::Option* add_enum_option(CLI::App& command, const std::string& name, Enum& target,
+                             const std::string& help) {
+  std::string names = enum_names<Enum>();
+  std::string type_name = names;
+  for (std::size_t at = 0; (at = type_name.find(", ", at)) != std::string::npos;)
+    type_name.replace(at, 2, "|");
+  return command
+      .add_option_function<std::string>(
+          name,
+          [name, names, &target](const std::string& text) {
+            const std::optional<Enum> value = enum_from_string<Enum>(text);
+            if (!value)
+              throw CLI::ValidationError(name, "expected one of " + names + ", got '" + text + "'");
+            target = *value;
+          },
+          help)
+      ->type_name(type_name)
+      ->default_str(to_string(target));
+}
 // --no-plot: `what` names what is then not written, e.g. "sweep.png".
 void add_no_plot_flag(CLI::App& command, bool& no_plot, const std::string& what);
 

@@ -8,7 +8,7 @@
 // Found by argument-dependent lookup, it gives every such enum to_string(value) and the reverse,
 // enum_from_string<Enum>(name) (reading a CSV cell or a scenario value back).
 // tests/test_enum_names.cpp checks every table: one name per value, distinct, read back to the
-// same value.
+// same value; names are pinned by value there and in tests/test_scenario.cpp.
 #pragma once
 
 #include <array>
@@ -20,17 +20,19 @@
 
 namespace slvs::inline model {
 
-template <class Enum>
-struct EnumName {
-  Enum value{};
-  const char* name = "";
+// The names of an enum whose values are 0, 1, ..., N-1, in that order: the name of value v is
+// names[v].
+template <class Enum, std::size_t N>
+struct EnumNames {
+  std::array<const char*, N> names;
+  constexpr std::size_t size() const { return N; }
+  constexpr const char* operator[](std::size_t i) const { return names[i]; }
 };
 
-// The table of an enum whose values are 0, 1, ..., N-1, from its names in that order.
 template <class Enum, std::size_t N>
-constexpr std::array<EnumName<Enum>, N> names_in_order(const char* const (&names)[N]) {
-  std::array<EnumName<Enum>, N> table{};
-  for (std::size_t i = 0; i < N; ++i) table[i] = {static_cast<Enum>(i), names[i]};
+constexpr EnumNames<Enum, N> names_in_order(const char* const (&names)[N]) {
+  EnumNames<Enum, N> table{};
+  for (std::size_t i = 0; i < N; ++i) table.names[i] = names[i];
   return table;
 }
 
@@ -40,42 +42,32 @@ concept NamedEnum = std::is_enum_v<Enum> && requires {
   names_of(Enum{});
 };
 
-// The name of `value` in `table` ("unknown" when absent: a value past the table's end).
-template <class Enum, std::size_t N>
-constexpr const char* name_in(const std::array<EnumName<Enum>, N>& table, Enum value) {
-  for (const EnumName<Enum>& entry : table)
-    if (entry.value == value) return entry.name;
-  return "unknown";
-}
-
-// The value named `name` in `table`, if any.
-template <class Enum, std::size_t N>
-constexpr std::optional<Enum> value_named(const std::array<EnumName<Enum>, N>& table,
-                                          std::string_view name) {
-  for (const EnumName<Enum>& entry : table)
-    if (name == entry.name) return entry.value;
-  return std::nullopt;
-}
-
-// The name of `value`, as written in scenario files and outputs.
+// The name of `value`, as written in scenario files and outputs ("unknown" for a value past the
+// table's end).
 template <NamedEnum Enum>
 constexpr const char* to_string(Enum value) {
-  return name_in(names_of(value), value);
+  const auto table = names_of(value);
+  const auto i = static_cast<std::size_t>(value);
+  return i < table.size() ? table[i] : "unknown";
 }
 
 // The value named `name`, if any (names are case-sensitive).
 template <NamedEnum Enum>
 constexpr std::optional<Enum> enum_from_string(std::string_view name) {
-  return value_named(names_of(Enum{}), name);
+  const auto table = names_of(Enum{});
+  for (std::size_t i = 0; i < table.size(); ++i)
+    if (name == table[i]) return static_cast<Enum>(i);
+  return std::nullopt;
 }
 
-// "a, b, c": the names of Enum, in table order.
+// "a, b, c": the names of Enum, in order.
 template <NamedEnum Enum>
 std::string enum_names() {
+  const auto table = names_of(Enum{});
   std::string out;
-  for (const EnumName<Enum>& entry : names_of(Enum{})) {
-    if (entry.value != Enum{}) out += ", ";
-    out += entry.name;
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += table[i];
   }
   return out;
 }

@@ -43,8 +43,8 @@ TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {
   std::string listed;
   for (std::size_t i = 0; i < table.size(); ++i) {
     const Enum value = static_cast<Enum>(i);
-    EXPECT_EQ(table[i].value, value);
     const std::string name = to_string(value);
+    EXPECT_EQ(name, table[i]);
     EXPECT_NE(name, "unknown");
     EXPECT_TRUE(seen.insert(name).second) << "duplicate name '" << name << "'";
     if (name.empty()) EXPECT_TRUE((std::is_same_v<Enum, StopReason> && i == 0));

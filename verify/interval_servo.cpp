@@ -134,9 +134,10 @@ double nominal_slot(const Scenario& s, int slot) {
 
 // The full key, or its part after the table name ("fx_scale").
 std::optional<ServoParameter> servo_parameter_from_key(std::string_view key) {
-  for (const EnumName<ServoParameter>& entry : names_of(ServoParameter{})) {
-    const std::string_view full(entry.name);
-    if (key == full || key == full.substr(full.find('.') + 1)) return entry.value;
+  const auto keys = names_of(ServoParameter{});
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const std::string_view full(keys[i]);
+    if (key == full || key == full.substr(full.find('.') + 1)) return ServoParameter(i);
   }
   return std::nullopt;
 }

@@ -1,5 +1,4 @@
-// The names of the certifier's vocabularies and the check of the options a user sets
-// (certify.hpp).
+// The check of the certifier's options a user sets (certify.hpp).
 #include <slvs/verify/certify.hpp>
 
 #include <cmath>

@@ -47,8 +47,7 @@ std::vector<ServoParameterRange> parse_servo_parameter_ranges(
     const auto key = servo_parameter_from_key(r.key);
     if (!key)
       throw AnalysisError("--param '" + text + "': unknown key '" + r.key +
-                          "' (expected errors.fx_scale, errors.fy_scale, errors.u0_offset, "
-                          "errors.v0_offset or controller.gain)");
+                          "' (expected one of: " + enum_names<ServoParameter>() + ")");
     ranges.push_back({*key, r.lo, r.hi});
   }
   return ranges;

@@ -54,7 +54,9 @@ TEST(CounterexampleCheck, TheFalsificationBoundIsConfirmedByTheFullPoseSimulator
 // either way is not confirmed; the check can fail.
 TEST(CounterexampleCheck, ForgedCounterexamplesAreNotConfirmed) {
   const ServoCertificate& cert = target_certificate();
-  const std::vector<ServoParameterRange> box = calibration_box(0.1, 10.0);
+  const ServoIntervalModel model(testing::decoupled_taught_scenario(),
+                                 {ServoParameter::kFxScale, ServoParameter::kFyScale,
+                                  ServoParameter::kU0Offset, ServoParameter::kV0Offset});
   Counterexample forged;
   forged.z = Eigen::VectorXd::Zero(7);
   forged.z.head<3>() = cert.candidate.center + Eigen::Vector3d(0.01, -0.01, 0.005);
@@ -62,8 +64,7 @@ TEST(CounterexampleCheck, ForgedCounterexamplesAreNotConfirmed) {
   for (const CounterexampleKind kind :
        {CounterexampleKind::kDecrease, CounterexampleKind::kValidity}) {
     forged.kind = kind;
-    const CounterexampleCheck check = check_counterexample_full_pose(
-        testing::decoupled_taught_scenario(), box, cert.candidate, forged);
+    const CounterexampleCheck check = check_counterexample_full_pose(model, cert.candidate, forged);
     EXPECT_FALSE(check.confirmed) << to_string(kind) << ": " << check.detail;
     if (kind == CounterexampleKind::kDecrease) {
       EXPECT_LT(check.Vdot, 0.0);
@@ -71,8 +72,7 @@ TEST(CounterexampleCheck, ForgedCounterexamplesAreNotConfirmed) {
   }
   // A start that is no plane is not checked, and says why.
   forged.z.head<3>() << std::nan(""), 0.0, 0.5;
-  const CounterexampleCheck none = check_counterexample_full_pose(
-      testing::decoupled_taught_scenario(), box, cert.candidate, forged);
+  const CounterexampleCheck none = check_counterexample_full_pose(model, cert.candidate, forged);
   EXPECT_FALSE(none.confirmed);
   EXPECT_FALSE(none.detail.empty());
 }

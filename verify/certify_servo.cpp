@@ -431,7 +431,7 @@ ServoCertificate certify_servo(const Scenario& scenario,
   cert.result = certify(problem, options.certify);
   cert.parameter_boxes = model.cache_misses();
   for (const Counterexample& c : cert.result.counterexamples) {
-    const CounterexampleCheck check = check_counterexample_full_pose(scenario, parameters, cand, c);
+    const CounterexampleCheck check = check_counterexample_full_pose(model, cand, c);
     if (check.confirmed && !(check.V >= cert.confirmed_bound)) cert.confirmed_bound = check.V;
     cert.counterexample_checks.push_back(check);
   }

@@ -4,7 +4,6 @@
 #include <exception>
 #include <sstream>
 
-#include <slvs/scenario/scenario_key.hpp>
 #include <slvs/servo/plane_rate.hpp>
 #include <slvs/verify/interval_servo.hpp>
 
@@ -20,15 +19,13 @@ std::string number(double v) {
 
 }  // namespace
 
-CounterexampleCheck check_counterexample_full_pose(
-    const Scenario& scenario, const std::vector<ServoParameterRange>& parameters,
-    const ServoCandidate& candidate, const Counterexample& c) {
+CounterexampleCheck check_counterexample_full_pose(const ServoIntervalModel& model,
+                                                   const ServoCandidate& candidate,
+                                                   const Counterexample& c) {
   CounterexampleCheck out;
   try {
-    Scenario s = scenario;
-    for (std::size_t j = 0; j < parameters.size(); ++j)
-      s = ScenarioKey(servo_parameter_key(parameters[j].parameter)).with(s, c.z(3 + int(j)));
-    const ServoSystem sys = build_servo_system(s);
+    const ServoSystem sys =
+        build_servo_system(model.scenario_with(c.z.tail(model.parameter_count())));
     const Eigen::Vector3d x = c.z.head<3>(), d = x - candidate.center;
     auto V = [&](const Eigen::Vector3d& dx) { return dx.dot(candidate.P * dx); };
     // The falsification stops where the margin or dV/dt crosses 0: step just past it along the

@@ -1,7 +1,8 @@
 // A counterexample of a servo certification (a start x and parameters p that the falsification
 // found) re-examined by the full-pose simulator, which shares none of the reduced loop's
-// formulas: the system is rebuilt with the scenario's keys set to p, the camera put at the pose
-// whose true plane is x (servo/plane_rate.hpp).
+// formulas: the system is rebuilt from the model's scenario with its parameters set to p
+// (ServoIntervalModel::scenario_with), the camera put at the pose whose true plane is x
+// (servo/plane_rate.hpp).
 // The falsification stops where a margin or dV/dt crosses 0, so the check steps just past it,
 // along the ray from x*: at x* + (1 + t)(x - x*), t = 0, 1e-7, 4e-7, ..., 4^10 1e-7 (V grows by
 // at most 1.22 times), the first point where
@@ -13,10 +14,6 @@
 // lost in {V <= c}, or V rises at a point of it. The certifier reports the smallest confirmed v.
 #pragma once
 
-#include <string>
-#include <vector>
-
-#include <slvs/scenario/scenario.hpp>
 #include <slvs/verify/certify.hpp>
 #include <slvs/verify/certify_servo.hpp>
 
@@ -24,8 +21,8 @@ namespace slvs::inline verify {
 
 // Never throws for a bad counterexample (a start with no pose, a system that cannot be built):
 // it is then not confirmed and `detail` says why.
-CounterexampleCheck check_counterexample_full_pose(
-    const Scenario& scenario, const std::vector<ServoParameterRange>& parameters,
-    const ServoCandidate& candidate, const Counterexample& counterexample);
+CounterexampleCheck check_counterexample_full_pose(const ServoIntervalModel& model,
+                                                   const ServoCandidate& candidate,
+                                                   const Counterexample& counterexample);
 
 }  // namespace slvs::inline verify

@@ -117,16 +117,16 @@ struct CvodeIntegrator::Impl {
   }
 
   // Calls a user callback f(t, x, out) at x = y. When f resized `out` (it must keep `size`
-  // entries), records "<what> resized <name> to N (<size text>)", restores the size and returns
-  // -1; else returns f's code.
+  // entries), records "<what> to N (<before><size><after>)", restores the size and returns -1;
+  // else returns f's code. The message is built only then (this runs at every evaluation).
   template <class Callback>
   int CallUser(Callback& f, sunrealtype t, N_Vector y, Eigen::VectorXd& out, Eigen::Index size,
-               const char* what, const std::string& size_text) {
+               const char* what, const char* before, const char* after) {
     x_buf = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), n);
     const int ret = f(t, x_buf, out);
     if (out.size() != size) {
-      callback_message =
-          std::string(what) + " to " + std::to_string(out.size()) + " (" + size_text + ")";
+      callback_message = std::string(what) + " to " + std::to_string(out.size()) + " (" + before +
+                         std::to_string(size) + after + ")";
       out.resize(size);
       return -1;
     }
@@ -136,9 +136,8 @@ struct CvodeIntegrator::Impl {
   static int RhsTrampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
     auto* self = static_cast<Impl*>(user_data);
     try {
-      const int ret =
-          self->CallUser(self->rhs, t, y, self->dxdt_buf, self->n, "right-hand side resized dxdt",
-                         "dimension " + std::to_string(self->n));
+      const int ret = self->CallUser(self->rhs, t, y, self->dxdt_buf, self->n,
+                                     "right-hand side resized dxdt", "dimension ", "");
       if (ret != 0) return ret;
       if (!self->dxdt_buf.allFinite()) {
         self->rhs_nonfinite = true;
@@ -157,9 +156,8 @@ struct CvodeIntegrator::Impl {
                             void* user_data) noexcept {
     auto* self = static_cast<Impl*>(user_data);
     try {
-      const int ret =
-          self->CallUser(self->roots, t, y, self->g_buf, self->nroots, "root function resized g",
-                         std::to_string(self->nroots) + " roots");
+      const int ret = self->CallUser(self->roots, t, y, self->g_buf, self->nroots,
+                                     "root function resized g", "", " roots");
       if (ret != 0) return ret;
       for (int i = 0; i < self->nroots; ++i) {
         if (!IsFinite(self->g_buf[i])) {

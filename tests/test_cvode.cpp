@@ -222,6 +222,27 @@ TEST(CvodeIntegrator, ThrowingRootFunctionReportsFailure) {
   EXPECT_EQ(result.message, "root boom");
 }
 
+// A callback that resizes its output fails the run, and the message says what and to which size.
+TEST(CvodeIntegrator, ResizingCallbacksFailWithTheSizes) {
+  const OdeRhs rhs = [](double, const Eigen::VectorXd&, Eigen::VectorXd& dxdt) {
+    dxdt = Eigen::VectorXd::Zero(3);
+    return 0;
+  };
+  Eigen::VectorXd x;
+  const auto result = advance_from_one(rhs, 50, 1.0, x);
+  EXPECT_EQ(result.status, Status::kFailure);
+  EXPECT_EQ(result.message, "right-hand side resized dxdt to 3 (dimension 1)");
+
+  CvodeIntegrator integrator(1, kDecay);
+  integrator.set_roots(1, [](double, const Eigen::VectorXd&, Eigen::VectorXd& g) {
+    g = Eigen::VectorXd::Ones(2);
+    return 0;
+  });
+  const auto roots = advance_from_one(integrator, 1.0, x);
+  EXPECT_EQ(roots.status, Status::kFailure);
+  EXPECT_EQ(roots.message, "root function resized g to 2 (1 roots)");
+}
+
 TEST(CvodeIntegrator, NanRhsFailsWithoutHanging) {
   const OdeRhs rhs = [](double, const Eigen::VectorXd&, Eigen::VectorXd& dxdt) {
     dxdt.setConstant(std::numeric_limits<double>::quiet_NaN());

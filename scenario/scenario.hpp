@@ -202,6 +202,4 @@ struct Scenario {
   SimulationConfig simulation;
 };
 
-// Names used in scenario files and outputs.
-
 }  // namespace slvs::inline scenario

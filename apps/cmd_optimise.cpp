@@ -364,8 +364,10 @@ const Command<OptimiseCli> kOptimise(
     "report.json and layout.png",
     [](CLI::App* sub, OptimiseCli* o) {
       add_scenario_input(*sub, o->input, "Scenario file (TOML); its surface must be a plane");
-      sub->add_option("--lasers", o->problem.lasers, "Number of lasers N, 3 to 8")
-          ->capture_default_str();
+      // Every option declared from here (the problem's and the search's fields) shows its field's
+      // value as its default in --help.
+      sub->option_defaults()->always_capture_default();
+      sub->add_option("--lasers", o->problem.lasers, "Number of lasers N, 3 to 8");
       add_repeated_option(*sub, "--objective", o->objectives,
                           "Objective term NAME[=WEIGHT] (repeatable; J = sum of weight * term): "
                           "conditioning, decoupling, noise, worst_tilt, convergence",
@@ -378,14 +380,11 @@ const Command<OptimiseCli> kOptimise(
       sub->add_flag("--symmetric", o->problem.symmetric,
                     "Rotational symmetry of order N (4 variables)");
       sub->add_option("--radius", o->problem.mount_radius,
-                      "Mount radius R: origins inside this disc, m")
-          ->capture_default_str();
+                      "Mount radius R: origins inside this disc, m");
       sub->add_option("--mount-z", o->problem.mount_z,
-                      "Origins on the plane z = this (camera frame), m")
-          ->capture_default_str();
+                      "Origins on the plane z = this (camera frame), m");
       sub->add_option("--max-tilt", o->problem.max_tilt_deg,
-                      "Directions inside the cone of this half-angle about the optical axis, deg")
-          ->capture_default_str();
+                      "Directions inside the cone of this half-angle about the optical axis, deg");
       o->min_depth_option =
           sub->add_option("--min-depth", o->problem.min_depth, "Zmin of the image constraint, m")
               ->default_str("0.7 desired_depth");
@@ -393,63 +392,46 @@ const Command<OptimiseCli> kOptimise(
           sub->add_option("--max-depth", o->problem.max_depth, "Zmax of the image constraint, m")
               ->default_str("1.5 desired_depth");
       sub->add_option("--plane-tilt", o->problem.plane_tilt_deg,
-                      "Plane tilts sampled by the image and separation constraints, deg")
-          ->capture_default_str();
-      sub->add_option("--tilt-azimuths", o->problem.tilt_azimuths, "Azimuths of the tilted samples")
-          ->capture_default_str();
-      sub->add_option("--margin", o->problem.image_margin_px, "Image margin of every spot, px")
-          ->capture_default_str();
-      sub->add_option("--separation", o->problem.min_separation_px, "Minimum spot separation, px")
-          ->capture_default_str();
+                      "Plane tilts sampled by the image and separation constraints, deg");
+      sub->add_option("--tilt-azimuths", o->problem.tilt_azimuths,
+                      "Azimuths of the tilted samples");
+      sub->add_option("--margin", o->problem.image_margin_px, "Image margin of every spot, px");
+      sub->add_option("--separation", o->problem.min_separation_px, "Minimum spot separation, px");
       sub->add_option("--origin-separation", o->problem.min_origin_separation,
-                      "Minimum distance between laser origins (housings), m; 0 = none")
-          ->capture_default_str();
-      sub->add_option("--noise-px", o->problem.noise_px, "Pixel noise sigma of the noise term, px")
-          ->capture_default_str();
+                      "Minimum distance between laser origins (housings), m; 0 = none");
+      sub->add_option("--noise-px", o->problem.noise_px, "Pixel noise sigma of the noise term, px");
       sub->add_option("--box-rotation", o->problem.box_rotation_deg,
-                      "worst_tilt box: sensor rotation error per axis, +- deg")
-          ->capture_default_str();
+                      "worst_tilt box: sensor rotation error per axis, +- deg");
       sub->add_option("--box-translation", o->problem.box_translation,
-                      "worst_tilt box: sensor translation error per axis, +- m")
-          ->capture_default_str();
+                      "worst_tilt box: sensor translation error per axis, +- m");
       sub->add_option("--box-focal", o->problem.box_focal,
-                      "worst_tilt box: focal scale error, +- relative")
-          ->capture_default_str();
+                      "worst_tilt box: focal scale error, +- relative");
       sub->add_option("--box-principal", o->problem.box_principal_px,
-                      "worst_tilt box: principal point error per axis, +- px")
-          ->capture_default_str();
+                      "worst_tilt box: principal point error per axis, +- px");
       o->convergence_tilt_option =
           sub->add_option("--convergence-tilt", o->problem.convergence_tilt_deg,
-                          "convergence: initial tilt, deg (default: --plane-tilt)");
+                          "convergence: initial tilt, deg")
+              ->default_str("--plane-tilt");
       sub->add_option("--convergence-azimuths", o->problem.convergence_azimuths,
-                      "convergence: azimuths of the initial tilts (at Zmin and Zmax)")
-          ->capture_default_str();
+                      "convergence: azimuths of the initial tilts (at Zmin and Zmax)");
       sub->add_option("--convergence-horizon", o->problem.convergence_time_constants,
                       "convergence: the pose error is measured after this many time constants "
-                      "1/controller.gain (at most simulation.t_final)")
-          ->capture_default_str();
+                      "1/controller.gain (at most simulation.t_final)");
       sub->add_option("--global", o->global,
-                      "Global stage: isres, direct_l, mlsl, crs, esch, none, or an NLopt name")
-          ->capture_default_str();
+                      "Global stage: isres, direct_l, mlsl, crs, esch, none, or an NLopt name");
       sub->add_option(
-             "--local", o->local,
-             "Local polish: cobyla, bobyqa, sbplx, neldermead, slsqp, mma, none, or an NLopt "
-             "name")
-          ->capture_default_str();
-      sub->add_option("--starts", o->search.starts, "Global + local runs (each with its own seed)")
-          ->capture_default_str();
-      sub->add_option("--global-evals", o->search.global_evaluations, "Evaluations per global run")
-          ->capture_default_str();
-      sub->add_option("--local-evals", o->search.local_evaluations, "Evaluations per local run")
-          ->capture_default_str();
+          "--local", o->local,
+          "Local polish: cobyla, bobyqa, sbplx, neldermead, slsqp, mma, none, or an NLopt "
+          "name");
+      sub->add_option("--starts", o->search.starts, "Global + local runs (each with its own seed)");
+      sub->add_option("--global-evals", o->search.global_evaluations, "Evaluations per global run");
+      sub->add_option("--local-evals", o->search.local_evaluations, "Evaluations per local run");
       sub->add_option("--max-time", o->search.max_seconds,
-                      "Time budget of the whole search, s (0 = none)")
-          ->capture_default_str();
+                      "Time budget of the whole search, s (0 = none)");
       sub->add_flag_callback(
           "--no-symmetric-seed", [search = &o->search] { search->symmetric_seed = false; },
           "Do not seed a general search with the best symmetric layout");
-      sub->add_option("--seed", o->search.seed, "Seed (NLopt and the random starting points)")
-          ->capture_default_str();
+      sub->add_option("--seed", o->search.seed, "Seed (NLopt and the random starting points)");
       add_out_option(*sub, o->out, "results/optimise-<scenario name>");
       add_no_plot_flag(*sub, o->no_plot, "layout.png");
       sub->add_flag("--progress", o->progress,

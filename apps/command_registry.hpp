@@ -50,13 +50,15 @@ struct Command {
   }
 };
 
-// An option given any number of times, every value kept in order.
+// An option given any number of times, every value kept in order (no default shown: none is
+// given).
 inline CLI::Option* add_repeated_option(CLI::App& command, const std::string& name,
                                         std::vector<std::string>& values, const std::string& help,
                                         const std::string& type_name) {
   return command.add_option(name, values, help)
       ->type_name(type_name)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->default_str("");
 }
 
 // --set KEY=VALUE, shared by every command that reads a scenario.

@@ -47,7 +47,9 @@ TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {
     EXPECT_EQ(name, table[i]);
     EXPECT_NE(name, "unknown");
     EXPECT_TRUE(seen.insert(name).second) << "duplicate name '" << name << "'";
-    if (name.empty()) EXPECT_TRUE((std::is_same_v<Enum, StopReason> && i == 0));
+    if (name.empty()) {
+      EXPECT_TRUE((std::is_same_v<Enum, StopReason> && i == 0));
+    }
     EXPECT_EQ(enum_from_string<Enum>(name), value) << name;
     listed += (i ? ", " : "") + name;
   }

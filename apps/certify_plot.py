@@ -29,6 +29,20 @@ def main(argv):
     except (OSError, ValueError) as e:
         print(f"cannot read the inputs: {e}", file=sys.stderr)
         return 2
+    # A cell certificate (slvs-cell-certificate-1): the cell holding the box's centre, where the
+    # samples were simulated, and the intersection of every cell's set (an unknown p).
+    others = []
+    if cert.get("format") == "slvs-cell-certificate-1":
+        cells = cert["cells"]
+        if cert["verdict"] == "certified" and cells:
+            others = [(k["candidate"]["P"], k["level"]) for k in cells]
+            main_cell = cells[cert["summary"]["centre_cell"]]
+        else:
+            main_cell = cells[-1] if cells else None
+        if main_cell is None:
+            print("the cell certificate holds no cell", file=sys.stderr)
+            return 2
+        cert = dict(main_cell, verdict=cert["verdict"], parameters=cert["parameters"])
     P = cert["candidate"]["P"]
     x0 = cert["candidate"]["center"]
     c = cert["level"] if cert["verdict"] == "certified" else 0.0
@@ -54,7 +68,20 @@ def main(argv):
                 r = math.sqrt(c / q)
                 xs.append(x0[i] + r * u)
                 ys.append(x0[j] + r * v)
-            ax.plot(xs, ys, color="k", lw=2, label=f"certified V <= {c:.4g}")
+            ax.plot(xs, ys, color="k", lw=2,
+                    label=f"certified V <= {c:.4g}" + (" (centre cell)" if others else ""))
+        if others:
+            # Every cell's set contains a point x0 + r u (u in the slice) iff r^2 q_k(u) <= c_k.
+            xs, ys = [], []
+            for t in range(401):
+                th = 2 * math.pi * t / 400
+                u, v = math.cos(th), math.sin(th)
+                r = min(math.sqrt(ck / (Pk[i][i] * u * u + 2 * Pk[i][j] * u * v + Pk[j][j] * v * v))
+                        for Pk, ck in others)
+                xs.append(x0[i] + r * u)
+                ys.append(x0[j] + r * v)
+            ax.plot(xs, ys, color="tab:blue", lw=1.5, ls="--",
+                    label=f"certified for every p of the box ({len(others)} cells)")
         ax.plot([x0[i]], [x0[j]], "k*", ms=10, label="equilibrium")
         ax.set_xlabel(names[i])
         ax.set_ylabel(names[j])

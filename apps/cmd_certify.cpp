@@ -11,6 +11,7 @@
 // certified, 1 when refused or failed (the certificate is still written: it records why and
 // the counterexamples), 2 on bad input. check-certificate exits 0 when every box passes, 1 on
 // any failure.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -22,6 +23,7 @@
 #include <slvs/parallel/point_runner.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/servo/simulate.hpp>
+#include <slvs/verify/certify_cells.hpp>
 #include <slvs/verify/certify_json.hpp>
 #include <slvs/verify/certify_polynomial.hpp>
 #include <slvs/verify/certify_servo.hpp>
@@ -44,6 +46,10 @@ struct CertifyCli {
   int slice_points = 15;
   bool no_plot = false;
   bool quiet = false;
+  int cells = 0;  // --cells N: cell-wise (certify_cells.hpp); 0: one certificate for the box
+  double cell_fraction = 0.9;
+  int cell_depth = 12;
+  int cell_grid = 0;
   // --lyapunov, --p-choice, --improve, --budget, --max-boxes, --level, --threads bound here
   // (checked by check_certify_options); threads default to 0, all cores.
   ServoCertifyOptions options = [] {
@@ -77,17 +83,41 @@ std::string run_json(const CertifyResult& r, double seconds) {
   return certificate_parts::run_record(r, seconds).dump(1) + "\n";
 }
 
+// A certified set: {(x - center)' P (x - center) <= level} (empty when level is 0).
+struct CertifiedSet {
+  Eigen::Matrix3d P;
+  Eigen::Vector3d center;
+  double level = 0.0;
+  bool contains(const Eigen::Vector3d& x) const {
+    const Eigen::Vector3d d = x - center;
+    return level > 0.0 && d.dot(P * d) <= level;
+  }
+};
+
+CertifiedSet certified_set(const ServoCertificate& cert) {
+  return {cert.candidate.P, cert.candidate.center,
+          cert.result.verdict == CertifyVerdict::kCertified ? cert.result.level : 0.0};
+}
+
+struct BasinSlices {
+  std::string csv;
+  long converged = 0;         // sampled starts that converged
+  long covered = 0;           // of which inside the main set
+  long covered_by_every = 0;  // of which inside every set given (cells: an unknown p)
+};
+
 // Starts on two slices through x* (alpha-beta at gamma*, alpha-gamma at beta*), simulated with
-// the planar plant at the centre of the parameter box.
-std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
+// the planar plant at the centre of the parameter box, with V of the main set (the certificate's,
+// or the cell holding the box's centre) and whether each converged start is covered.
+BasinSlices basin_slices(const CertifiedSet& main_set, const std::vector<CertifiedSet>& every,
+                         const Box& root, const Scenario& base,
                          const std::vector<ServoParameterRange>& ranges, int n, bool quiet) {
   Scenario s = base;
   for (const auto& r : ranges)
     s = ScenarioKey(servo_parameter_key(r.parameter)).with(s, 0.5 * (r.lower + r.upper));
   const ServoSystem sys = build_servo_system(s);
-  const Eigen::Vector3d xs = cert.candidate.center;
-  const Box root =
-      cert.result.shell.preorder.empty() ? Box(xs, xs) : cert.result.shell.root.head(3);
+  const Eigen::Vector3d xs = main_set.center;
+  BasinSlices out;
   std::ostringstream csv;
   csv << "slice,alpha,beta,gamma,V,class\n";
   csv.precision(10);
@@ -115,14 +145,36 @@ std::string basin_slices(const ServoCertificate& cert, const Scenario& base,
         } catch (const std::exception&) {
           cls = "invalid";
         }
+        if (cls == "converged") {
+          ++out.converged;
+          out.covered += main_set.contains(x);
+          out.covered_by_every +=
+              !every.empty() && std::all_of(every.begin(), every.end(),
+                                            [&](const CertifiedSet& c) { return c.contains(x); });
+        }
         const Eigen::Vector3d d = x - xs;
         csv << (slice == 0 ? "alpha_beta" : "alpha_gamma") << ',' << x(0) << ',' << x(1) << ','
-            << x(2) << ',' << d.dot(cert.candidate.P * d) << ',' << cls << '\n';
+            << x(2) << ',' << d.dot(main_set.P * d) << ',' << cls << '\n';
         if (!quiet && ++done % 100 == 0)
           std::cerr << "certify: basin slices " << done << "/" << 2 * n * n << "\n";
       }
-  return csv.str();
+  out.csv = csv.str();
+  return out;
 }
+
+std::string coverage_text(const BasinSlices& b, bool cells) {
+  auto pct = [&](long k) {
+    return b.converged ? std::to_string(100.0 * double(k) / double(b.converged)) + " %"
+                       : std::string("-");
+  };
+  return std::to_string(b.converged) + " sampled starts converged; " + pct(b.covered) +
+         (cells ? " inside the centre cell's set, " + pct(b.covered_by_every) +
+                      " inside every cell's (an unknown p)"
+                : " inside the certified set");
+}
+
+int run_cells(const CertifyCli& cli, const Scenario& base,
+              const std::vector<ServoParameterRange>& ranges, const std::string& out);
 
 int run(const CertifyCli& cli) {
   const Scenario base = cli.input.load();
@@ -131,6 +183,7 @@ int run(const CertifyCli& cli) {
   check_certify_options(options.certify);
   const std::string out = cli.out.or_default("results/" + output_name(base.name) + "-certify");
   CommandOutputs::probe(out, "certify");
+  if (cli.cells > 0) return run_cells(cli, base, ranges, out);
 
   if (!cli.quiet)
     options.certify.progress = [](const std::string& line) {
@@ -146,11 +199,16 @@ int run(const CertifyCli& cli) {
   outputs.write("certificate.json", certificate_json(cert));
   outputs.write("run.json", run_json(r, cert.seconds));
   outputs.write("scenario.toml", scenario_to_toml(base));
+  std::string coverage;
   if (!cli.no_plot) {
-    outputs.write("basin_slices.csv",
-                  basin_slices(cert, base, ranges, cli.slice_points, cli.quiet));
+    const Box root = r.shell.preorder.empty() ? Box(cert.candidate.center, cert.candidate.center)
+                                              : r.shell.root.head(3);
+    const BasinSlices slices =
+        basin_slices(certified_set(cert), {}, root, base, ranges, cli.slice_points, cli.quiet);
+    outputs.write("basin_slices.csv", slices.csv);
     outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
                  "certificate.png");
+    coverage = coverage_text(slices, false);
   }
   outputs.commit();
 
@@ -182,8 +240,73 @@ int run(const CertifyCli& cli) {
                                                       : std::string("none"))
               << "\n";
   }
+  if (!coverage.empty()) std::cout << "  basin:       " << coverage << "\n";
   std::cout << "  outputs:     " << outputs.listing() << std::endl;
   return r.verdict == CertifyVerdict::kCertified ? 0 : 1;
+}
+
+// --cells N: the parameter box cut into cells, each certified with its own P (certify_cells.hpp).
+int run_cells(const CertifyCli& cli, const Scenario& base,
+              const std::vector<ServoParameterRange>& ranges, const std::string& out) {
+  CellCertifyOptions o;
+  o.servo = cli.options;
+  o.fraction = cli.cell_fraction;
+  o.max_cells = cli.cells;
+  o.max_depth = cli.cell_depth;
+  o.initial_depth = cli.cell_grid * int(ranges.size());
+  if (!cli.quiet) {
+    o.progress = [](const std::string& line) { std::cerr << "certify: " << line << "\n"; };
+    std::cerr << "certify: up to " << cli.cells << " cells, each at " << cli.cell_fraction
+              << " of its falsification bound (budget " << budget_text(o.servo.certify)
+              << " per cell)\n";
+  }
+  const CellsCertificate cert = certify_servo_cells(base, ranges, o);
+
+  CommandOutputs outputs(out, "certify");
+  outputs.write("certificate.json", cells_certificate_json(cert));
+  certificate_parts::json run;
+  run["seconds"] = cert.seconds;
+  run["cells_tried"] = cert.cells_tried;
+  run["work"] = cert.work;
+  run["threads"] = o.servo.certify.threads;
+  outputs.write("scenario.toml", scenario_to_toml(base));
+  std::string coverage;
+  const bool certified = cert.verdict == CertifyVerdict::kCertified && !cert.cells.empty();
+  if (!cli.no_plot && certified) {
+    std::vector<CertifiedSet> every;
+    for (const ServoCertificate& c : cert.cells) every.push_back(certified_set(c));
+    const ServoCertificate& centre = cert.cells[centre_cell(cert)];
+    const BasinSlices slices =
+        basin_slices(certified_set(centre), every, centre.result.shell.root.head(3), base, ranges,
+                     cli.slice_points, cli.quiet);
+    outputs.write("basin_slices.csv", slices.csv);
+    outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
+                 "certificate.png");
+    coverage = coverage_text(slices, true);
+    run["basin"] = {{"converged", slices.converged},
+                    {"covered_by_centre_cell", slices.covered},
+                    {"covered_by_every_cell", slices.covered_by_every}};
+  }
+  outputs.write("run.json", run.dump(1) + "\n");
+  outputs.commit();
+
+  std::cout << "certify '" << base.name << "': " << to_string(cert.verdict) << " (" << cert.detail
+            << ")\n";
+  for (std::size_t k = 0; k < cert.cells.size(); ++k) {
+    const ServoCertificate& c = cert.cells[k];
+    std::cout << "  cell " << k << ":";
+    for (const auto& p : c.parameters) std::cout << " [" << p.lower << ", " << p.upper << "]";
+    std::cout << "  c = " << c.result.level << " of bound " << c.result.falsification_bound << " ("
+              << level_fraction_of(c) << "; confirmed bound "
+              << (std::isfinite(c.confirmed_bound) ? std::to_string(c.confirmed_bound)
+                                                   : std::string("none"))
+              << ", " << c.P_method << ")\n";
+  }
+  std::cout << "  cells tried: " << cert.cells_tried << ", work " << cert.work << ", time "
+            << cert.seconds << " s\n";
+  if (!coverage.empty()) std::cout << "  basin:       " << coverage << "\n";
+  std::cout << "  outputs:     " << outputs.listing() << std::endl;
+  return cert.verdict == CertifyVerdict::kCertified ? 0 : 1;
 }
 
 struct CheckCli {
@@ -237,6 +360,29 @@ const Command<CertifyCli> kCertify(
       add_enum_option(*sub, "--p-choice", cli->options.p_choice,
                       "The quadratic candidate's P: auto (the centre's Lyapunov P when it decays "
                       "on every sampled linearisation, else robust), centre, robust");
+      CLI::Option* cells =
+          sub->add_option("--cells", cli->cells,
+                          "Cut the parameter box into at most N cells, each certified with its "
+                          "own P at --cell-fraction of its falsification bound (docs/certify.md "
+                          "section 9); the budget then applies to each cell")
+              ->type_name("N")
+              ->check(CLI::Range(1, 1000000));
+      sub->add_option("--cell-fraction", cli->cell_fraction,
+                      "With --cells: each cell's level as a fraction of its bound (default 0.9)")
+          ->type_name("F")
+          ->check(CLI::Range(1e-6, 1.0))
+          ->needs(cells);
+      sub->add_option("--cell-grid", cli->cell_grid,
+                      "With --cells: halve every parameter K times before certifying (2^(K m) "
+                      "cells to start from; default 0)")
+          ->type_name("K")
+          ->check(CLI::Range(0, 8))
+          ->needs(cells);
+      sub->add_option("--cell-depth", cli->cell_depth,
+                      "With --cells: splits from the box to a cell at most (default 12)")
+          ->type_name("D")
+          ->check(CLI::Range(0, 64))
+          ->needs(cells);
       sub->add_option("--slice-points", cli->slice_points, "Basin slice grid size (default 15)")
           ->type_name("N")
           ->check(CLI::Range(2, 200));

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include <slvs/checker/check_cells.hpp>
 #include <slvs/checker/check_common.hpp>
 #include <slvs/checker/check_systems.hpp>
 
@@ -33,20 +34,11 @@ void require_finite(const detail::json& j, const std::string& path) {
       require_finite(it.value(), path + "." + it.key());
 }
 
-}  // namespace
-
-CheckResult check_certificate(const std::string& text, const CheckOptions& options) {
+// One "slvs-certificate-1" certificate, already parsed and checked for finite numbers.
+CheckResult check_single(const detail::json& j, const CheckOptions& options) {
   using namespace detail;
-  const auto t0 = std::chrono::steady_clock::now();
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // a syntax error, or a number that overflows
-    bad(std::string("not JSON: ") + e.what());
-  }
   if (!j.is_object() || field(j, "format", "") != "slvs-certificate-1")
     bad("format: expected \"slvs-certificate-1\"");
-  require_finite(j, "certificate");
   CheckResult res;
   const json& verdict = field(j, "verdict", "");
   if (!verdict.is_string()) bad("verdict: expected a string");
@@ -76,6 +68,28 @@ CheckResult check_certificate(const std::string& text, const CheckOptions& optio
   const std::string system_name = res.system;
   res = check_claims(*checked, j, parameter_box, options);
   res.system = system_name;
+  return res;
+}
+
+}  // namespace
+
+CheckResult check_certificate(const std::string& text, const CheckOptions& options) {
+  using namespace detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {  // a syntax error, or a number that overflows
+    bad(std::string("not JSON: ") + e.what());
+  }
+  const json* format = j.is_object() && j.contains("format") ? &j["format"] : nullptr;
+  if (!format || (*format != "slvs-certificate-1" && *format != "slvs-cell-certificate-1"))
+    bad("format: expected \"slvs-certificate-1\" or \"slvs-cell-certificate-1\"");
+  require_finite(j, "certificate");
+  CheckResult res =
+      *format == "slvs-certificate-1"
+          ? check_single(j, options)
+          : check_cells(j, options, [&](const json& cell) { return check_single(cell, options); });
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -34,6 +34,11 @@ TEST_F(CertifyCli, BadInputIsOneLineExitTwoAndWritesNothing) {
       {"--param errors.fx_scale=0.99:1.01 --threads -2", "--threads"},
       {"--param errors.fx_scale=0.99:1.01 --level 0", "--level"},
       {"", "--param"},
+      {"--param errors.fx_scale=0.99:1.01 --cell-fraction 0.5", "--cell-fraction"},
+      {"--param errors.fx_scale=0.99:1.01 --cells 0", "--cells"},
+      {"--param errors.fx_scale=0.99:1.01 --cells 4 --cell-fraction 1.5", "--cell-fraction"},
+      {"--param errors.fx_scale=0.99:1.01 --cells 4 --level 0.001", "--level"},
+      {"--param errors.fx_scale=0.99:1.01 --cells 2 --cell-grid 2", "--cells"},
   };
   for (const Case& c : cases) {
     const RunResult r =
@@ -110,6 +115,40 @@ TEST_F(CertifyCli, CertificatePassesTheCheckerAndTamperingFails) {
   std::ofstream(dir_ / "verdict.json") << verdict.dump();
   const RunResult bad_verdict = slvs("check-certificate verdict.json --first-failure --quiet");
   EXPECT_EQ(bad_verdict.exit_code, 1) << bad_verdict.out;
+}
+
+// --cells: two cells of fx_scale, each with its own P at 2 % of its own bound; the cell
+// certificate passes the checker, the plot and the basin coverage are written, and a cell's box
+// edited fails it.
+TEST_F(CertifyCli, CellCertificatePassesTheChecker) {
+  const RunResult r = slvs("certify " + kScenario +
+                           " --param errors.fx_scale=0.998:1.002 --cells 2 --cell-grid 1 "
+                           "--cell-fraction 0.02 --max-boxes 40000 --slice-points 5 --out cells "
+                           "--quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("cell 1:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("basin:"), std::string::npos) << r.out;
+  expect_files("cells", {"certificate.json", "run.json", "scenario.toml", "basin_slices.csv"});
+  const nlohmann::json cert = read_json("cells/certificate.json");
+  EXPECT_EQ(cert["format"], "slvs-cell-certificate-1");
+  ASSERT_EQ(cert["cells"].size(), 2u);
+  EXPECT_EQ(cert["cell_tree"][0][0].get<int>(), 0);
+  EXPECT_EQ(cert["cell_tree"][0][1].get<double>(), 1.0);
+  const nlohmann::json run = read_json("cells/run.json");
+  EXPECT_GT(run["basin"]["converged"].get<long>(), 0);
+  EXPECT_LE(run["basin"]["covered_by_every_cell"].get<long>(),
+            run["basin"]["covered_by_centre_cell"].get<long>());
+
+  const RunResult ok = slvs("check-certificate cells/certificate.json --quiet");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
+  EXPECT_NE(ok.out.find("cells"), std::string::npos) << ok.out;
+
+  nlohmann::json edited = cert;
+  edited["cells"][1]["parameters"][0]["upper"] = 1.01;
+  std::ofstream(dir_ / "edited.json") << edited.dump();
+  const RunResult bad = slvs("check-certificate edited.json --first-failure --quiet");
+  EXPECT_EQ(bad.exit_code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("cell 1"), std::string::npos) << bad.out;
 }
 
 // Certificates over wide parameter boxes pass the checker: one proved by the shell (dV/dt < 0

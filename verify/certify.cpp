@@ -53,6 +53,9 @@ class CertifyRun {
   CertifyResult ladder();
   CertifyResult finish(CertifyVerdict verdict, std::string detail);
 
+  // A level fixed in advance (absolute or a fraction of the falsification bound): refused when
+  // anything fails, and the local check's growth may use the whole budget.
+  bool fixed_level() const { return opt_.level || opt_.level_fraction; }
   // Work spent: local boxes, shell boxes of every rung, in-search points.
   long work_used() const {
     return res_.stats.local_boxes + shell_work_before_ + res_.stats.shell_boxes +
@@ -164,8 +167,9 @@ std::optional<CertifyResult> CertifyRun::choose_level() {
               (dec_ && dec_->V <= c_ ? "dV/dt >= 0" : "invalid loop") +
               ") lies inside the level set, at V = " + std::to_string(res_.falsification_bound));
   } else {
+    const double below = opt_.level_fraction ? *opt_.level_fraction : 1.0 - opt_.level_margin;
     if (std::isfinite(res_.falsification_bound)) {
-      c_ = res_.falsification_bound * (1.0 - opt_.level_margin);
+      c_ = res_.falsification_bound * below;
     } else {
       // No counterexample: the largest level whose box stays inside the search box.
       const Box S = problem_.search_box();
@@ -175,7 +179,7 @@ std::optional<CertifyResult> CertifyRun::choose_level() {
         const double mid = 0.5 * (lo + hi);
         (S.contains(problem_.level_box(mid)) ? lo : hi) = mid;
       }
-      c_ = lo;
+      c_ = opt_.level_fraction ? lo * *opt_.level_fraction : lo;
     }
     if (opt_.max_level > 0.0) c_ = std::min(c_, opt_.max_level);
   }
@@ -227,6 +231,12 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
     opt_.progress("local stability check (starting level " + std::to_string(c_) + ")");
   const auto t_local = Clock::now();
   partition_cells();
+  if (opt_.refuse_at_parameter_cap && m_ > 0 && opt_.parameter_probes > 0 &&
+      res_.stats.parameter_cells >= opt_.max_parameter_cells)
+    return finish(CertifyVerdict::kRefused,
+                  "the parameter partition reached its cap of " +
+                      std::to_string(opt_.max_parameter_cells) +
+                      " cells: the parameter box is too wide for one candidate");
   // Once the parameters are partitioned (into one cell or more), the local check splits only
   // the states: a growth try that fails then fails within its box allowance, without new
   // parameter boxes (at +-2 %, +-2 px, c = 0.001: 21.4 s with them and 2,941 parameter boxes,
@@ -239,7 +249,7 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
   if (opt_.eps) {
     eps_ = *opt_.eps;
     if (!(eps_ > 0.0 && (eps_ < c_ || level_set_)) || !local_ok(eps_, opt_.max_local_boxes))
-      return finish(opt_.level ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
+      return finish(fixed_level() ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
                     local_timed_out_ ? local_budget_ended()
                                      : "the local stability check fails on the region of V <= eps");
   } else {
@@ -282,12 +292,12 @@ std::optional<CertifyResult> CertifyRun::find_local_region() {
 // the try at eps = c is never skipped: it is the proof the level asks for.
 void CertifyRun::grow_eps(double& good) {
   long last = long(local_tree_.nodes.size());
-  const double growth_budget = opt_.level ? budget_total_ : 0.5 * budget_total_;
+  const double growth_budget = fixed_level() ? budget_total_ : 0.5 * budget_total_;
   double last_cost = 0.0, last_e = good, exponent = 1.5;
   for (double e = std::min(4.0 * good, c_); level_set_ && good < c_; e = std::min(4.0 * e, c_)) {
     const double start = cost_now();
     const double predicted = last_cost * std::pow(e / last_e, exponent);
-    const bool final_try = opt_.level && e >= c_;
+    const bool final_try = fixed_level() && e >= c_;
     if (last_cost > 0.0 && !final_try && start + predicted > growth_budget) break;
     const long allowed = std::min(opt_.max_local_boxes, std::max<long>(2000, 32 * last));
     try_deadline_ = growth_budget;
@@ -313,7 +323,7 @@ void CertifyRun::grow_eps(double& good) {
 std::optional<CertifyResult> CertifyRun::bisect_eps(double bad, long budget, double& good) {
   const double lo_try = bad * 1e-10;
   if (local_timed_out_ || !local_ok(lo_try, budget))
-    return finish(opt_.level ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
+    return finish(fixed_level() ? CertifyVerdict::kRefused : CertifyVerdict::kFailed,
                   local_timed_out_
                       ? local_budget_ended()
                       : "local exponential stability could not be proved near the equilibrium");
@@ -671,7 +681,7 @@ CertifyResult CertifyRun::run() {
   if (auto refused = choose_level()) return *refused;
   if (auto refused = find_local_region()) return *refused;
   // 3. The shell: branch and bound on B x P at one level, or the ladder.
-  if (opt_.level || !opt_.ladder) return branch_and_bound(c_, opt_.level.has_value());
+  if (fixed_level() || !opt_.ladder) return branch_and_bound(c_, fixed_level());
   return ladder();
 }
 

@@ -168,7 +168,11 @@ class CertificationProblem {
 
 struct CertifyOptions {
   std::optional<double> level;  // certify this c (refused if anything fails); else the largest
-  std::optional<double> eps;    // inner level; else the largest that (b) accepts
+  // Certify c = level_fraction * the falsification bound (0 < f <= 1; refused if anything
+  // fails, like a fixed level); without a counterexample, that fraction of the largest level
+  // whose box stays in the search box. Exclusive with `level`.
+  std::optional<double> level_fraction;
+  std::optional<double> eps;  // inner level; else the largest that (b) accepts
   double budget_seconds = 60.0;
   // > 0: a work budget instead of the time budget (which is then ignored): the boxes the local
   // check and the branch and bound may evaluate, and the points of the local searches that
@@ -210,6 +214,9 @@ struct CertifyOptions {
   int parameter_probes = 16;
   double probe_loss = 0.7;
   long max_parameter_cells = 4096;
+  // Refuse, before the local check, when the partition reaches max_parameter_cells (the
+  // cell-wise search then splits the box instead: certify_cells.hpp).
+  bool refuse_at_parameter_cap = false;
   // Whether the local check may split the parameters below the cells (it does anyway where a
   // state box cannot be split further). Split there, each
   // state subtree splits them again, and a problem's parameter-only work is redone for every

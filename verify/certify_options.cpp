@@ -14,6 +14,11 @@ void check_certify_options(const CertifyOptions& o) {
   if (o.threads < 0) throw AnalysisError("--threads: must be >= 0 (0: all cores)");
   if (o.level && (!(*o.level > 0.0) || !std::isfinite(*o.level)))
     throw AnalysisError("--level: must be > 0");
+  if (o.level_fraction && !(*o.level_fraction > 0.0 && *o.level_fraction <= 1.0))
+    throw AnalysisError("--cell-fraction: must be in (0, 1]");
+  if (o.level && o.level_fraction)
+    throw AnalysisError(
+        "--level: a fixed level and a fraction of the falsification bound exclude each other");
   if (o.eps && (!(*o.eps > 0.0) || !std::isfinite(*o.eps)))
     throw AnalysisError("--eps: must be > 0");
 }

@@ -41,6 +41,14 @@ find_package(CLI11 REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
              NO_DEFAULT_PATH)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+# CSDP (semidefinite programming, solvers/sdp.hpp): Debian's libsdp-dev has no CMake or pkg-config
+# files. libsdp.so carries its own BLAS/LAPACK dependencies.
+find_path(SLVS_CSDP_INCLUDE_DIR csdp/declarations.h)
+find_library(SLVS_CSDP_LIBRARY sdp)
+if(NOT SLVS_CSDP_INCLUDE_DIR OR NOT SLVS_CSDP_LIBRARY)
+  message(FATAL_ERROR "slvs::solvers needs CSDP (<csdp/declarations.h> and libsdp): install the "
+                      "Debian package libsdp-dev")
+endif()
 
 # In-tree code includes <slvs/model/...>; the build tree gets include/slvs -> source root,
 # the install tree gets include/slvs/<folder>/ with the same layout.

@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libeigen3-dev libsundials-dev libnlopt-cxx-dev libopencv-dev
+  libeigen3-dev libsundials-dev libnlopt-cxx-dev libsdp-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libboost-dev libmpfi-dev
   libopenmpi-dev openmpi-bin

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -283,48 +284,24 @@ paramstruc parameters(const SdpOptions& options) {
   return p;
 }
 
-const char* code_meaning(int code) {
-  switch (code) {
-    case 0:
-      return "solved";
-    case 1:
-      return "primal infeasible (the LMI is unbounded below)";
-    case 2:
-      return "dual infeasible (the LMI is infeasible)";
-    case 3:
-      return "solved to reduced accuracy";
-    case 4:
-      return "maximum iterations reached";
-    case 5:
-      return "stuck at the edge of primal feasibility";
-    case 6:
-      return "stuck at the edge of dual feasibility";
-    case 7:
-      return "lack of progress";
-    case 8:
-      return "X, Z or O singular";
-    case 9:
-      return "NaN or Inf values encountered";
-    case 10:
-      return "stopped by a signal";
-    default:
-      return "unknown return code";
-  }
-}
+// CSDP's return codes 0..10 (its user guide, "Return Codes").
+constexpr const char* kCodeMeaning[] = {"solved",
+                                        "primal infeasible (the LMI is unbounded below)",
+                                        "dual infeasible (the LMI is infeasible)",
+                                        "solved to reduced accuracy",
+                                        "maximum iterations reached",
+                                        "stuck at the edge of primal feasibility",
+                                        "stuck at the edge of dual feasibility",
+                                        "lack of progress",
+                                        "X, Z or O singular",
+                                        "NaN or Inf values encountered",
+                                        "stopped by a signal"};
+constexpr int kCodes = int(std::size(kCodeMeaning));
 
 SdpStatus status_of(int code) {
-  switch (code) {
-    case 0:
-      return SdpStatus::kSolved;
-    case 1:
-      return SdpStatus::kPrimalInfeasible;
-    case 2:
-      return SdpStatus::kDualInfeasible;
-    case 3:
-      return SdpStatus::kPartialSuccess;
-    default:
-      return SdpStatus::kFailed;
-  }
+  constexpr SdpStatus kFirst[] = {SdpStatus::kSolved, SdpStatus::kPrimalInfeasible,
+                                  SdpStatus::kDualInfeasible, SdpStatus::kPartialSuccess};
+  return code >= 0 && code < int(std::size(kFirst)) ? kFirst[code] : SdpStatus::kFailed;
 }
 
 struct CsdpOutput {
@@ -386,19 +363,10 @@ double smallest_eigenvalue(const LmiProblem& problem, const Eigen::VectorXd& y) 
 }  // namespace
 
 const char* to_string(SdpStatus status) {
-  switch (status) {
-    case SdpStatus::kSolved:
-      return "solved";
-    case SdpStatus::kPrimalInfeasible:
-      return "primal infeasible";
-    case SdpStatus::kDualInfeasible:
-      return "dual infeasible";
-    case SdpStatus::kPartialSuccess:
-      return "partial success";
-    case SdpStatus::kFailed:
-      return "failed";
-  }
-  return "unknown";
+  constexpr const char* kNames[] = {"solved", "primal infeasible", "dual infeasible",
+                                    "partial success", "failed"};
+  const auto i = std::size_t(status);
+  return i < std::size(kNames) ? kNames[i] : "unknown";
 }
 
 SdpResult solve_lmi(const LmiProblem& problem, const SdpOptions& options) {
@@ -418,7 +386,8 @@ SdpResult solve_lmi(const LmiProblem& problem, const SdpOptions& options) {
   result.objective = problem.c.dot(run.y);
   result.bound = run.primal_objective;
   result.min_eigenvalue = smallest_eigenvalue(problem, run.y);
-  result.detail = "CSDP " + std::to_string(run.code) + ": " + code_meaning(run.code);
+  result.detail = "CSDP " + std::to_string(run.code) + ": " +
+                  (run.code >= 0 && run.code < kCodes ? kCodeMeaning[run.code] : "unknown code");
   return result;
 }
 

@@ -12,6 +12,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -189,6 +191,43 @@ TEST(Sdp, BadInputThrowsNamingTheBlock) {
   SdpOptions bad;
   bad.tolerance = 0.0;
   EXPECT_THROW(solve_lmi(good, bad), std::invalid_argument);
+}
+
+// The iteration limit reaches CSDP: one iteration cannot solve it (code 4, kFailed).
+TEST(Sdp, IterationLimitIsAFailure) {
+  SdpOptions o;
+  o.max_iterations = 1;
+  const SdpResult r = solve_lmi(largest_eigenvalue_problem(test_matrix()), o);
+  EXPECT_EQ(r.status, SdpStatus::kFailed) << r.detail;
+  EXPECT_EQ(r.csdp_code, 4);
+  EXPECT_NE(r.detail.find("maximum iterations"), std::string::npos) << r.detail;
+}
+
+// Solves from several threads at once (serialised inside: CSDP's op_o keeps its work array in a
+// static, and without the mutex this test crashes) give the single-thread answer. The problem
+// has many variables, so that op_o runs long: min tr(W P) s.t. P >= B, P symmetric 15 x 15.
+TEST(Sdp, ConcurrentCallsAgree) {
+  const int n = 15;
+  Eigen::MatrixXd B(n, n), W = Eigen::MatrixXd::Identity(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      B(i, j) = std::sin(1.0 + 7 * i + 13 * j) + std::sin(1.0 + 7 * j + 13 * i);
+  W(0, 1) = W(1, 0) = 0.3;
+  const std::vector<Eigen::MatrixXd> E = symmetric_basis(n);
+  LmiProblem p;
+  p.c.resize(Eigen::Index(E.size()));
+  p.blocks = {{-B, E}};
+  for (std::size_t v = 0; v < E.size(); ++v) p.c(Eigen::Index(v)) = (W * E[v]).trace();
+  const SdpResult reference = solve_lmi(p);
+  ASSERT_EQ(reference.status, SdpStatus::kSolved) << reference.detail;
+  std::vector<SdpResult> answers(4 * 5);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 5; ++i) answers[std::size_t(t * 5 + i)] = solve_lmi(p);
+    });
+  for (std::thread& t : threads) t.join();
+  for (const SdpResult& a : answers) EXPECT_EQ(a.y, reference.y);
 }
 
 // Diagonal blocks (merged into CSDP's LP block) and dense blocks in one problem: the largest

@@ -24,9 +24,10 @@
 // csdp_code and detail keep the exact code and its meaning.
 //
 // Contract
-// - Input is validated before CSDP is called: sizes, symmetry (exact: F == F'), finite entries,
-//   every variable appearing in some block, m >= 1; violations throw std::invalid_argument naming
-//   the block and variable ("block 2, F[0]: not symmetric").
+// - Input is validated before CSDP is called: sizes, symmetry (exact, F == F'; M + M' is exactly
+//   symmetric), finite entries, every variable appearing in some block, m >= 1; violations throw
+//   std::invalid_argument naming the block and variable ("solve_lmi: block 2, F[0] is not
+//   symmetric").
 // - Blocks whose matrices are all diagonal (1x1 blocks in particular) go to CSDP as one diagonal
 //   (LP) block; the others as dense blocks.
 // - CSDP prints nothing (printlevel 0) and never reads a param.csdp file: the parameters are

@@ -80,8 +80,10 @@ LmiBlock decay_block(const Eigen::MatrixXd& A, double mu,
   const Eigen::Index n = A.rows();
   const double scale = 1.0 / std::max(A.cwiseAbs().maxCoeff() + mu, 1e-300);
   LmiBlock block{Eigen::MatrixXd::Zero(n, n), {}};
-  for (const Eigen::MatrixXd& E : basis)
-    block.F.push_back(-scale * (A.transpose() * E + E * A + 2.0 * mu * E));
+  for (const Eigen::MatrixXd& E : basis) {
+    const Eigen::MatrixXd AE = A.transpose() * E;  // A'E + (A'E)' is symmetric to the bit
+    block.F.push_back(-scale * (AE + AE.transpose() + 2.0 * mu * E));
+  }
   return block;
 }
 

@@ -197,7 +197,7 @@ int run(const CertifyCli& cli) {
 
   CommandOutputs outputs(out, "certify");
   outputs.write("certificate.json", certificate_json(cert));
-  outputs.write("run.json", run_json(r, cert.seconds));
+  certificate_parts::json run_record = certificate_parts::run_record(r, cert.seconds);
   outputs.write("scenario.toml", scenario_to_toml(base));
   std::string coverage;
   if (!cli.no_plot) {
@@ -209,7 +209,9 @@ int run(const CertifyCli& cli) {
     outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
                  "certificate.png");
     coverage = coverage_text(slices, false);
+    run_record["basin"] = {{"converged", slices.converged}, {"covered", slices.covered}};
   }
+  outputs.write("run.json", run_record.dump(1) + "\n");
   outputs.commit();
 
   std::cout << "certify '" << base.name << "': " << to_string(r.verdict);
@@ -359,7 +361,9 @@ const Command<CertifyCli> kCertify(
       sub->add_flag("--improve", cli->options.improve, "Improve the quadratic P by NLopt first");
       add_enum_option(*sub, "--p-choice", cli->options.p_choice,
                       "The quadratic candidate's P: auto (the centre's Lyapunov P when it decays "
-                      "on every sampled linearisation, else robust), centre, robust");
+                      "on every sampled linearisation, else robust), centre, robust (NLopt), sdp "
+                      "(the largest common decay rate, CSDP), shape (the largest level set that "
+                      "decays and avoids the sampled failures, CSDP)");
       CLI::Option* cells =
           sub->add_option("--cells", cli->cells,
                           "Cut the parameter box into at most N cells, each certified with its "

@@ -17,6 +17,7 @@
 #include <slvs/verify/certify_json.hpp>
 #include <slvs/verify/counterexample_check.hpp>
 #include <slvs/verify/lyapunov.hpp>
+#include <slvs/verify/servo_lyapunov_shape.hpp>
 
 namespace slvs::inline verify {
 namespace {
@@ -392,6 +393,18 @@ ServoCertificate certify_servo(const Scenario& scenario,
       cand.P = Pr;
       cert.P_method = "robust_lyapunov";
     }
+  }
+  if (options.p_choice == PChoice::kSdp) {
+    cand.P = servo_sdp_P(As).P;
+    cert.P_method = "sdp_common_decay";
+  } else if (options.p_choice == PChoice::kShape) {
+    ServoCertificationProblem probe(model, pbox, cand, options.certify.safety);
+    ServoShapeOptions so;
+    so.seed = options.certify.seed;
+    const ServoShapeResult r = servo_shape_P(model, pbox, As, probe.search_box(), so);
+    cand.P = r.P;
+    cert.P_method = "sdp_shape";
+    if (options.certify.progress) options.certify.progress("candidate: " + r.detail);
   }
   cert.decay_rate = decay_rate(cand.P, As);
 

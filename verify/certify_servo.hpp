@@ -99,11 +99,16 @@ class ServoCertificationProblem : public CertificationProblem {
 //   centre: the centre's Lyapunov P;
 //   robust: the P minimising the worst decay rate over the sampled linearisations
 //           (robust_lyapunov), kept only when it is better than the centre's.
+//   sdp:    the P of the largest common decay rate of the sampled linearisations, by CSDP
+//           (servo_lyapunov_shape.hpp, servo_sdp_P);
+//   shape:  the largest level set {V <= 1} that decays at half that rate on every sampled
+//           linearisation and holds no sampled point where the loop fails (a spot leaving the
+//           image, or dV/dt >= 0), by CSDP (servo_shape_P).
 // docs/certify.md section 8 has measurements: on corner cells of the target box "robust"
 // certifies far larger levels than "auto" keeps.
-enum class PChoice { kAuto, kCentre, kRobust };
+enum class PChoice { kAuto, kCentre, kRobust, kSdp, kShape };
 constexpr auto names_of(PChoice) {
-  return names_in_order<PChoice>({"auto", "centre", "robust"});
+  return names_in_order<PChoice>({"auto", "centre", "robust", "sdp", "shape"});
 }
 
 struct ServoCertifyOptions {

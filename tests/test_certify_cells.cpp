@@ -166,6 +166,19 @@ TEST_F(CellCertificate, EditedCellsAreRejected) {
   EXPECT_THROW(check_certificate(text, o), std::runtime_error);
 }
 
+// The cells of a generation are certified one per thread; the certificate is the same, byte for
+// byte, at any thread count (work budgets).
+TEST(CellCertifyThreads, SameCertificateOnOneAndTwoThreads) {
+  CellCertifyOptions one = two_by_two(), two = two_by_two();
+  one.servo.certify.threads = 1;
+  two.servo.certify.threads = 2;
+  const Scenario s = testing::decoupled_taught_scenario();
+  const std::string a = cells_certificate_json(certify_servo_cells(s, kBox, one));
+  const std::string b = cells_certificate_json(certify_servo_cells(s, kBox, two));
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a.find("\"verdict\": \"certified\""), std::string::npos);
+}
+
 TEST(CellCertifyOptions, BadOptionsNameTheOption) {
   const Scenario s = testing::decoupled_taught_scenario();
   auto message = [&](CellCertifyOptions o) -> std::string {

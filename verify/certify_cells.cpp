@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
+#include <exception>
 #include <limits>
 
 #include <Eigen/Eigenvalues>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <slvs/parallel/analysis_error.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
@@ -120,30 +123,79 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
   if (options.initial_depth < 0 || options.initial_depth > options.max_depth)
     throw AnalysisError("--cell-grid: the initial splits must be within --cell-depth");
   std::vector<Node> nodes{Node{parameters}};
-  std::deque<int> queue{0};
   int reserved = 1;  // leaves the tree will have: done plus pending
   if ((1L << std::min(options.initial_depth, 30)) > options.max_cells)
     throw AnalysisError("--cells: fewer than the initial grid's " +
                         std::to_string(1L << std::min(options.initial_depth, 30)) + " cells");
-  while (!queue.empty()) {
-    const int id = queue.front();
-    queue.pop_front();
-    ServoCertifyOptions o = options.servo;
-    o.certify.level_fraction = options.fraction;
-    o.certify.max_parameter_cells =
-        std::min(o.certify.max_parameter_cells, options.max_parameter_cells_per_cell);
-    const bool presplit = nodes[id].depth < options.initial_depth;
-    o.certify.refuse_at_parameter_cap = true;
-    ServoCertificate cert;
-    if (!presplit) {
-      cert = certify_servo(scenario, nodes[id].box, o);
-      ++out.cells_tried;
-      out.work += cert.result.stats.work;
+  ServoCertifyOptions attempt = options.servo;
+  attempt.certify.level_fraction = options.fraction;
+  attempt.certify.max_parameter_cells =
+      std::min(attempt.certify.max_parameter_cells, options.max_parameter_cells_per_cell);
+  attempt.certify.refuse_at_parameter_cap = true;
+  ServoCertifyOptions fallback = attempt;  // the largest level of the ladder
+  fallback.certify.level_fraction.reset();
+  fallback.certify.refuse_at_parameter_cap = false;
+  const int threads = options.servo.certify.threads > 0 ? options.servo.certify.threads
+#ifdef _OPENMP
+                                                        : omp_get_max_threads();
+#else
+                                                        : 1;
+#endif
+  // Certifies the cells `ids` with `o`: one cell per thread when there are enough of them (each
+  // on one thread), else one after another on every thread. With a work budget the result does
+  // not depend on which.
+  auto certify_all = [&](const std::vector<int>& ids, ServoCertifyOptions o) {
+    std::vector<ServoCertificate> certs(ids.size());
+    const bool across = int(ids.size()) >= threads && threads > 1;
+    if (across) o.certify.threads = 1;
+    std::exception_ptr error;
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(across ? threads : 1) schedule(dynamic, 1)
+#endif
+    for (int i = 0; i < int(ids.size()); ++i) {
+      try {
+        certs[i] = certify_servo(scenario, nodes[ids[i]].box, o);
+      } catch (...) {
+#ifdef _OPENMP
+#pragma omp critical(slvs_cells_error)
+#endif
+        if (!error) error = std::current_exception();
+      }
     }
-    const bool at_target = !presplit && cert.result.verdict == CertifyVerdict::kCertified;
-    const bool can_split =
-        presplit || (nodes[id].depth < options.max_depth && reserved < options.max_cells);
-    if (!at_target && can_split) {
+    if (error) std::rethrow_exception(error);
+    for (const ServoCertificate& c : certs) {
+      ++out.cells_tried;
+      out.work += c.result.stats.work;
+    }
+    return certs;
+  };
+
+  // Breadth-first, a generation of cells at a time; the decisions are taken in the
+  // generation's order, so the tree does not depend on the threads.
+  std::vector<int> generation{0};
+  while (!generation.empty() && out.verdict == CertifyVerdict::kCertified) {
+    std::vector<int> to_certify;
+    for (const int id : generation)
+      if (nodes[id].depth >= options.initial_depth) to_certify.push_back(id);
+    std::vector<ServoCertificate> certs = certify_all(to_certify, attempt);
+    std::vector<int> next, leaves, fallbacks;
+    std::size_t done = 0;
+    for (const int id : generation) {
+      const bool presplit = nodes[id].depth < options.initial_depth;
+      ServoCertificate* cert = presplit ? nullptr : &certs[done++];
+      const bool at_target = cert && cert->result.verdict == CertifyVerdict::kCertified;
+      const bool can_split =
+          presplit || (nodes[id].depth < options.max_depth && reserved < options.max_cells);
+      if (at_target) {
+        nodes[id].cell = int(out.cells.size());
+        out.cells.push_back(std::move(*cert));
+        leaves.push_back(id);
+        continue;
+      }
+      if (!can_split) {
+        fallbacks.push_back(id);
+        continue;
+      }
       // The initial grid halves every parameter in turn; later splits follow df/dx. (The
       // cell's own partition is no guide: at the target box it split v0 down to 0.08 px, where
       // halving fx or u0 changes df/dx 2 to 4 times more.)
@@ -160,36 +212,37 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
       nodes.push_back(std::move(lower));
       nodes[id].upper = int(nodes.size());
       nodes.push_back(std::move(upper));
-      queue.push_back(nodes[id].lower);
-      queue.push_back(nodes[id].upper);
+      next.push_back(nodes[id].lower);
+      next.push_back(nodes[id].upper);
       ++reserved;
-      if (options.progress && !presplit)
-        options.progress("cell " + box_text(nodes[id].box) + ": " + to_string(cert.result.verdict) +
-                         " at " + std::to_string(options.fraction) + " of its bound (" +
-                         cert.result.detail + "); split " +
-                         servo_parameter_key(nodes[id].box[k].parameter) + " (" + why + ")");
-      continue;
+      if (options.progress && cert)
+        options.progress(
+            "cell " + box_text(nodes[id].box) + ": " + to_string(cert->result.verdict) + " at " +
+            std::to_string(options.fraction) + " of its bound (" + cert->result.detail +
+            "); split " + servo_parameter_key(nodes[id].box[k].parameter) + " (" + why + ")");
     }
-    if (!at_target) {  // a cell that may not be split further: the largest level of the ladder
-      o.certify.level_fraction.reset();
-      o.certify.refuse_at_parameter_cap = false;
-      cert = certify_servo(scenario, nodes[id].box, o);
-      ++out.cells_tried;
-      out.work += cert.result.stats.work;
-      if (cert.result.verdict != CertifyVerdict::kCertified) {
+    // Cells that may not be split further: the largest level of the ladder.
+    std::vector<ServoCertificate> kept = certify_all(fallbacks, fallback);
+    for (std::size_t i = 0; i < fallbacks.size(); ++i) {
+      if (kept[i].result.verdict != CertifyVerdict::kCertified &&
+          out.verdict == CertifyVerdict::kCertified) {
         out.verdict = CertifyVerdict::kFailed;
-        out.detail =
-            "the cell " + box_text(nodes[id].box) + " was not certified: " + cert.result.detail;
+        out.detail = "the cell " + box_text(nodes[fallbacks[i]].box) +
+                     " was not certified: " + kept[i].result.detail;
       }
+      nodes[fallbacks[i]].cell = int(out.cells.size());
+      out.cells.push_back(std::move(kept[i]));
+      leaves.push_back(fallbacks[i]);
     }
     if (options.progress)
-      options.progress("cell " + box_text(nodes[id].box) + ": " + to_string(cert.result.verdict) +
-                       ", c = " + std::to_string(cert.result.level) + " = " +
-                       std::to_string(level_fraction_of(cert)) + " of its bound " +
-                       std::to_string(cert.result.falsification_bound));
-    nodes[id].cell = int(out.cells.size());
-    out.cells.push_back(std::move(cert));
-    if (out.verdict != CertifyVerdict::kCertified) break;
+      for (const int id : leaves) {
+        const ServoCertificate& c = out.cells[nodes[id].cell];
+        options.progress("cell " + box_text(nodes[id].box) + ": " + to_string(c.result.verdict) +
+                         ", c = " + std::to_string(c.result.level) + " = " +
+                         std::to_string(level_fraction_of(c)) + " of its bound " +
+                         std::to_string(c.result.falsification_bound));
+      }
+    generation = std::move(next);
   }
   if (out.verdict != CertifyVerdict::kCertified) {
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -50,15 +50,12 @@ std::vector<CBox> read_cell_tree(const json& tree, const CBox& root) {
 
 CheckResult check_cells(const json& j, const CheckOptions& options,
                         const std::function<CheckResult(const json&)>& check_one) {
+  if (auto failed = unless_certified(j)) {
+    failed->system = "cells";
+    return *failed;
+  }
   CheckResult res;
   res.system = "cells";
-  const json& verdict = field(j, "verdict", "");
-  if (!verdict.is_string()) bad("verdict: expected a string");
-  if (verdict != "certified") {
-    res.failed = 1;
-    res.failures.push_back("verdict: '" + verdict.get<std::string>() + "', not certified");
-    return res;
-  }
   const json& scenario = field(j, "scenario_toml", "");
   if (!scenario.is_string()) bad("scenario_toml: expected a string");
   const json& params = field(j, "parameters", "");

@@ -39,14 +39,8 @@ CheckResult check_single(const detail::json& j, const CheckOptions& options) {
   using namespace detail;
   if (!j.is_object() || field(j, "format", "") != "slvs-certificate-1")
     bad("format: expected \"slvs-certificate-1\"");
+  if (auto failed = unless_certified(j)) return *failed;
   CheckResult res;
-  const json& verdict = field(j, "verdict", "");
-  if (!verdict.is_string()) bad("verdict: expected a string");
-  if (verdict != "certified") {
-    res.failed = 1;
-    res.failures.push_back("verdict: '" + verdict.get<std::string>() + "', not certified");
-    return res;
-  }
   const json& system = field(j, "system", "");
   const json& kind = field(system, "kind", "system.");
   if (!kind.is_string() || (kind != "servo_planar" && kind != "polynomial"))

@@ -2,8 +2,8 @@
 //
 // Two formats: "slvs-certificate-1" (one V over the whole parameter box) and
 // "slvs-cell-certificate-1" (the box cut into cells, each a "slvs-certificate-1" of its own:
-// check_cells.hpp). Two kinds of system: "servo_planar" (the reduced planar servo loop, rebuilt from the
-// certificate's scenario_toml) and "polynomial" (a polynomial vector field written in the
+// check_cells.hpp). Two kinds of system: "servo_planar" (the reduced planar servo loop, rebuilt
+// from the certificate's scenario_toml) and "polynomial" (a polynomial vector field written in the
 // certificate). A separate code path from the certifier (certify.cpp, certify_servo.cpp,
 // interval_servo.cpp): other interval arithmetic (MPFI: MPFR bounds with directed rounding,
 // instead of FastInterval over Boost.Interval with the FPU rounding upward), its own certificate

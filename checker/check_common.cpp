@@ -613,4 +613,14 @@ CheckResult check_claims(CheckedSystem& sys, const json& j, const CBox& pbox,
   return res;
 }
 
+std::optional<CheckResult> unless_certified(const json& j) {
+  const json& verdict = field(j, "verdict", "");
+  if (!verdict.is_string()) bad("verdict: expected a string");
+  if (verdict == "certified") return std::nullopt;
+  CheckResult res;
+  res.failed = 1;
+  res.failures.push_back("verdict: '" + verdict.get<std::string>() + "', not certified");
+  return res;
+}
+
 }  // namespace slvs::inline checker::detail

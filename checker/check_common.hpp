@@ -124,6 +124,10 @@ bool positive_definite(const MatI& S);
 // and (1/3) * 3 an enclosure of 1 that is not a point. Returns "" or why not.
 std::string rounding_self_test();
 
+// A certificate whose verdict is not "certified" is not checked further: the failed result
+// saying so, else nothing. Throws (bad()) when the verdict is not a string.
+std::optional<CheckResult> unless_certified(const json& certificate);
+
 // Everything after the system is built: the candidate, levels, trees, structure, every leaf's
 // claim (in parallel), the samples and the equilibrium. `parameter_box` is the certificate's.
 CheckResult check_claims(CheckedSystem& system, const json& certificate, const CBox& parameter_box,

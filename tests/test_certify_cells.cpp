@@ -15,6 +15,7 @@
 #include <slvs/scenario/scenario_toml.hpp>
 #include <slvs/verify/certify_cells.hpp>
 
+#include "checker_verdict.hpp"
 #include "scenario_builders.hpp"
 
 namespace slvs {
@@ -47,16 +48,10 @@ class CellCertificate : public ::testing::Test {
     delete json_;
   }
   static bool accepted(const json& j, std::string* why = nullptr) {
-    CheckOptions o;
-    o.stop_at_first_failure = true;
-    try {
-      const CheckResult r = check_certificate(j.dump(), o);
-      if (why) *why = r.failures.empty() ? "" : r.failures[0];
-      return r.ok;
-    } catch (const std::runtime_error& e) {
-      if (why) *why = e.what();
-      return false;
-    }
+    std::string reason;
+    const bool ok = testing::checker_accepts(j, reason);
+    if (why) *why = reason;
+    return ok;
   }
   static CellsCertificate* cert_;
   static json* json_;

@@ -22,6 +22,7 @@
 #include <slvs/verify/certify_servo.hpp>
 #include <slvs/verify/interval.hpp>
 
+#include "checker_verdict.hpp"
 #include "scenario_builders.hpp"
 
 namespace slvs {
@@ -33,18 +34,10 @@ using json = nlohmann::json;
 // expect it accepted).
 std::string last_failure;
 
-// Accepted: no exception (a malformed certificate throws) and every check passed.
 bool accepted(const json& cert, CheckOptions o = {}) {
-  o.stop_at_first_failure = true;
-  o.progress = false;
-  try {
-    const CheckResult r = check_certificate(cert.dump(), o);
-    last_failure = r.failures.empty() ? "" : r.failures[0];
-  } catch (const std::runtime_error& e) {
-    last_failure = e.what();
-  }
+  const bool ok = testing::checker_accepts(cert, last_failure, o);
   if (std::getenv("SLVS_TEST_VERBOSE")) std::printf("rejected: %s\n", last_failure.c_str());
-  return last_failure.empty();
+  return ok;
 }
 bool accepted_text(const std::string& text) {
   CheckOptions o;

@@ -49,6 +49,10 @@ run_one() {
   fi
   echo "certify: $id" >&2
   "$SLVS" certify "${args[@]}" > "$dir.tmp/certify.txt" || true
+  if [ ! -f "$dir.tmp/out/certificate.json" ]; then  # bad input or a crash: no row, the study fails
+    echo "run.sh: $id wrote no certificate (see above)" >&2
+    return 1
+  fi
   local checked=skipped check_seconds=""
   if grep -q '^ "verdict": "certified"' "$dir.tmp/out/certificate.json"; then
     echo "check-certificate: $id" >&2

@@ -36,68 +36,57 @@ CellCertifyOptions two_by_two() {
 const std::vector<ServoParameterRange> kBox = {{ServoParameter::kFxScale, 0.998, 1.002},
                                                {ServoParameter::kU0Offset, -0.2, 0.2}};
 
-class CellCertificate : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    cert_ = new CellsCertificate(
-        certify_servo_cells(testing::decoupled_taught_scenario(), kBox, two_by_two()));
-    json_ = new json(json::parse(cells_certificate_json(*cert_)));
-  }
-  static void TearDownTestSuite() {
-    delete cert_;
-    delete json_;
-  }
-  static bool accepted(const json& j, std::string* why = nullptr) {
-    std::string reason;
-    const bool ok = testing::checker_accepts(j, reason);
-    if (why) *why = reason;
-    return ok;
-  }
-  static CellsCertificate* cert_;
-  static json* json_;
-};
-CellsCertificate* CellCertificate::cert_ = nullptr;
-json* CellCertificate::json_ = nullptr;
+// The certificate the tests examine, made once.
+const CellsCertificate& certificate() {
+  static const CellsCertificate c =
+      certify_servo_cells(testing::decoupled_taught_scenario(), kBox, two_by_two());
+  return c;
+}
+const json& certificate_document() {
+  static const json j = json::parse(cells_certificate_json(certificate()));
+  return j;
+}
 
-TEST_F(CellCertificate, EachCellAtItsFractionWithItsOwnP) {
-  ASSERT_EQ(cert_->verdict, CertifyVerdict::kCertified) << cert_->detail;
-  ASSERT_EQ(cert_->cells.size(), 4u);
+TEST(CellCertificate, EachCellAtItsFractionWithItsOwnP) {
+  ASSERT_EQ(certificate().verdict, CertifyVerdict::kCertified) << certificate().detail;
+  ASSERT_EQ(certificate().cells.size(), 4u);
   // The tree: fx split at 1, then u0 at 0 in each half; the leaves in preorder.
-  ASSERT_EQ(cert_->tree.size(), 7u);
-  EXPECT_EQ(cert_->tree[0].split_dim, 0);
-  EXPECT_DOUBLE_EQ(cert_->tree[0].split_value, 1.0);
-  EXPECT_EQ(cert_->tree[1].split_dim, 1);
-  EXPECT_DOUBLE_EQ(cert_->tree[1].split_value, 0.0);
-  EXPECT_DOUBLE_EQ(cert_->cells[0].parameters[0].upper, 1.0);
-  EXPECT_DOUBLE_EQ(cert_->cells[0].parameters[1].upper, 0.0);
-  EXPECT_DOUBLE_EQ(cert_->cells[3].parameters[0].lower, 1.0);
-  EXPECT_DOUBLE_EQ(cert_->cells[3].parameters[1].lower, 0.0);
-  for (const ServoCertificate& c : cert_->cells) {
+  ASSERT_EQ(certificate().tree.size(), 7u);
+  EXPECT_EQ(certificate().tree[0].split_dim, 0);
+  EXPECT_DOUBLE_EQ(certificate().tree[0].split_value, 1.0);
+  EXPECT_EQ(certificate().tree[1].split_dim, 1);
+  EXPECT_DOUBLE_EQ(certificate().tree[1].split_value, 0.0);
+  EXPECT_DOUBLE_EQ(certificate().cells[0].parameters[0].upper, 1.0);
+  EXPECT_DOUBLE_EQ(certificate().cells[0].parameters[1].upper, 0.0);
+  EXPECT_DOUBLE_EQ(certificate().cells[3].parameters[0].lower, 1.0);
+  EXPECT_DOUBLE_EQ(certificate().cells[3].parameters[1].lower, 0.0);
+  for (const ServoCertificate& c : certificate().cells) {
     EXPECT_EQ(c.result.verdict, CertifyVerdict::kCertified) << c.result.detail;
     // The level is the fraction of the cell's own bound (to rounding).
     EXPECT_NEAR(level_fraction_of(c), 0.02, 1e-12);
     EXPECT_GT(c.result.falsification_bound, 0.02);  // about 0.035 here (a spot at the border)
   }
   // Different cells, different candidates: P follows each cell's linearisations.
-  EXPECT_GT((cert_->cells[0].candidate.P - cert_->cells[3].candidate.P).norm(),
-            1e-6 * cert_->cells[0].candidate.P.norm());
-  EXPECT_EQ(centre_cell(*cert_), 0u);  // the centre (1, 0) lies in the first cell (closed boxes)
-  const json& summary = (*json_)["summary"];
+  EXPECT_GT((certificate().cells[0].candidate.P - certificate().cells[3].candidate.P).norm(),
+            1e-6 * certificate().cells[0].candidate.P.norm());
+  EXPECT_EQ(centre_cell(certificate()),
+            0u);  // the centre (1, 0) lies in the first cell (closed boxes)
+  const json& summary = (certificate_document())["summary"];
   EXPECT_NEAR(summary["min_fraction"].get<double>(), 0.02, 1e-12);
   const double common = summary["common_volume_fraction"].get<double>();
   EXPECT_GT(common, 0.0);
   EXPECT_LE(common, 1.0);
 }
 
-TEST_F(CellCertificate, GenuineCertificatePassesTheChecker) {
-  const CheckResult r = check_certificate(json_->dump(), CheckOptions{});
+TEST(CellCertificate, GenuineCertificatePassesTheChecker) {
+  const CheckResult r = check_certificate(certificate_document().dump(), CheckOptions{});
   EXPECT_TRUE(r.ok) << (r.failures.empty() ? "" : r.failures[0]);
   EXPECT_EQ(r.system, "cells");
   EXPECT_GT(r.local_leaves, 0);
   EXPECT_GT(r.samples, 0);
 }
 
-TEST_F(CellCertificate, EditedCellsAreRejected) {
+TEST(CellCertificate, EditedCellsAreRejected) {
   struct Case {
     const char* name;
     std::function<void(json&)> edit;
@@ -143,15 +132,16 @@ TEST_F(CellCertificate, EditedCellsAreRejected) {
        }},
   };
   std::string why;
-  ASSERT_TRUE(accepted(*json_, &why)) << why;  // so that each rejection below can fail
+  ASSERT_TRUE(testing::checker_accepts(certificate_document(), why))
+      << why;  // so that each rejection below can fail
   for (const Case& c : cases) {
-    json forged = *json_;
+    json forged = certificate_document();
     c.edit(forged);
-    EXPECT_FALSE(accepted(forged, &why)) << c.name;
+    EXPECT_FALSE(testing::checker_accepts(forged, why)) << c.name;
     if (std::getenv("SLVS_TEST_VERBOSE")) std::printf("%s: %s\n", c.name, why.c_str());
   }
   // A number the proof does not read, made infinite in the text.
-  std::string text = json_->dump();
+  std::string text = certificate_document().dump();
   const std::size_t at = text.find("\"min_fraction\":");
   ASSERT_NE(at, std::string::npos);
   const std::size_t end = text.find_first_of(",}", at);

@@ -132,9 +132,8 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
   attempt.certify.max_parameter_cells =
       std::min(attempt.certify.max_parameter_cells, options.max_parameter_cells_per_cell);
   attempt.certify.refuse_at_parameter_cap = true;
-  ServoCertifyOptions fallback = attempt;  // the largest level of the ladder
-  fallback.certify.level_fraction.reset();
-  fallback.certify.refuse_at_parameter_cap = false;
+  // The ordinary certification (the largest level of the ladder, the partition's own cap).
+  ServoCertifyOptions fallback = options.servo;
   const int threads = options.servo.certify.threads > 0 ? options.servo.certify.threads
 #ifdef _OPENMP
                                                         : omp_get_max_threads();

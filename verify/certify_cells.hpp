@@ -18,8 +18,9 @@
 // max_parameter_cells_per_cell and reaching the cap refuses it at once (the cell is too wide
 // for one P). When refused, it is split at the middle of the parameter whose move changes the
 // linearisation df/dx at x_d the most (relative to its norm), until `max_cells` leaves or
-// `max_depth`. A cell that may not be split further is certified at the largest level of the ladder
-// instead (a smaller fraction, recorded). The budget (CertifyOptions::work_budget or
+// `max_depth`. A cell that may not be split further is certified the ordinary way instead (the
+// largest level of the ladder, its parameter partition up to servo.certify.max_parameter_cells:
+// a smaller fraction, recorded). The budget (CertifyOptions::work_budget or
 // budget_seconds) applies to each cell's certification.
 #pragma once
 

@@ -162,6 +162,20 @@ BasinSlices basin_slices(const CertifiedSet& main_set, const std::vector<Certifi
   return out;
 }
 
+// The sampled slices of a certified set, written with their plot; the coverage line of stdout.
+// The slices are sized by the certificate's shell root (x* alone when it has none).
+BasinSlices write_basin_slices(CommandOutputs& outputs, const ServoCertificate& main,
+                               const std::vector<CertifiedSet>& every, const Scenario& base,
+                               const std::vector<ServoParameterRange>& ranges, int n, bool quiet) {
+  const Box root = main.result.shell.preorder.empty()
+                       ? Box(main.candidate.center, main.candidate.center)
+                       : main.result.shell.root.head(3);
+  BasinSlices slices = basin_slices(certified_set(main), every, root, base, ranges, n, quiet);
+  outputs.write("basin_slices.csv", slices.csv);
+  outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"}, "certificate.png");
+  return slices;
+}
+
 std::string coverage_text(const BasinSlices& b, bool cells) {
   auto pct = [&](long k) {
     return b.converged ? std::to_string(100.0 * double(k) / double(b.converged)) + " %"
@@ -173,8 +187,64 @@ std::string coverage_text(const BasinSlices& b, bool cells) {
                 : " inside the certified set");
 }
 
+// --cells N: the parameter box cut into cells, each certified with its own P (certify_cells.hpp).
 int run_cells(const CertifyCli& cli, const Scenario& base,
-              const std::vector<ServoParameterRange>& ranges, const std::string& out);
+              const std::vector<ServoParameterRange>& ranges, const std::string& out) {
+  CellCertifyOptions o;
+  o.servo = cli.options;
+  o.fraction = cli.cell_fraction;
+  o.max_cells = cli.cells;
+  o.max_depth = cli.cell_depth;
+  o.initial_depth = cli.cell_grid * int(ranges.size());
+  if (!cli.quiet) {
+    o.progress = [](const std::string& line) { std::cerr << "certify: " << line << "\n"; };
+    std::cerr << "certify: up to " << cli.cells << " cells, each at " << cli.cell_fraction
+              << " of its falsification bound (budget " << budget_text(o.servo.certify)
+              << " per cell)\n";
+  }
+  const CellsCertificate cert = certify_servo_cells(base, ranges, o);
+
+  CommandOutputs outputs(out, "certify");
+  outputs.write("certificate.json", cells_certificate_json(cert));
+  certificate_parts::json run;
+  run["seconds"] = cert.seconds;
+  run["cells_tried"] = cert.cells_tried;
+  run["work"] = cert.work;
+  run["threads"] = o.servo.certify.threads;
+  outputs.write("scenario.toml", scenario_to_toml(base));
+  std::string coverage;
+  const bool certified = cert.verdict == CertifyVerdict::kCertified && !cert.cells.empty();
+  if (!cli.no_plot && certified) {
+    std::vector<CertifiedSet> every;
+    for (const ServoCertificate& c : cert.cells) every.push_back(certified_set(c));
+    const BasinSlices slices = write_basin_slices(outputs, cert.cells[centre_cell(cert)], every,
+                                                  base, ranges, cli.slice_points, cli.quiet);
+    coverage = coverage_text(slices, true);
+    run["basin"] = {{"converged", slices.converged},
+                    {"covered_by_centre_cell", slices.covered},
+                    {"covered_by_every_cell", slices.covered_by_every}};
+  }
+  outputs.write("run.json", run.dump(1) + "\n");
+  outputs.commit();
+
+  std::cout << "certify '" << base.name << "': " << to_string(cert.verdict) << " (" << cert.detail
+            << ")\n";
+  for (std::size_t k = 0; k < cert.cells.size(); ++k) {
+    const ServoCertificate& c = cert.cells[k];
+    std::cout << "  cell " << k << ":";
+    for (const auto& p : c.parameters) std::cout << " [" << p.lower << ", " << p.upper << "]";
+    std::cout << "  c = " << c.result.level << " of bound " << c.result.falsification_bound << " ("
+              << level_fraction_of(c) << "; confirmed bound "
+              << (std::isfinite(c.confirmed_bound) ? std::to_string(c.confirmed_bound)
+                                                   : std::string("none"))
+              << ", " << c.P_method << ")\n";
+  }
+  std::cout << "  cells tried: " << cert.cells_tried << ", work " << cert.work << ", time "
+            << cert.seconds << " s\n";
+  if (!coverage.empty()) std::cout << "  basin:       " << coverage << "\n";
+  std::cout << "  outputs:     " << outputs.listing() << std::endl;
+  return cert.verdict == CertifyVerdict::kCertified ? 0 : 1;
+}
 
 int run(const CertifyCli& cli) {
   const Scenario base = cli.input.load();
@@ -201,13 +271,8 @@ int run(const CertifyCli& cli) {
   outputs.write("scenario.toml", scenario_to_toml(base));
   std::string coverage;
   if (!cli.no_plot) {
-    const Box root = r.shell.preorder.empty() ? Box(cert.candidate.center, cert.candidate.center)
-                                              : r.shell.root.head(3);
     const BasinSlices slices =
-        basin_slices(certified_set(cert), {}, root, base, ranges, cli.slice_points, cli.quiet);
-    outputs.write("basin_slices.csv", slices.csv);
-    outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
-                 "certificate.png");
+        write_basin_slices(outputs, cert, {}, base, ranges, cli.slice_points, cli.quiet);
     coverage = coverage_text(slices, false);
     run_record["basin"] = {{"converged", slices.converged}, {"covered", slices.covered}};
   }
@@ -245,70 +310,6 @@ int run(const CertifyCli& cli) {
   if (!coverage.empty()) std::cout << "  basin:       " << coverage << "\n";
   std::cout << "  outputs:     " << outputs.listing() << std::endl;
   return r.verdict == CertifyVerdict::kCertified ? 0 : 1;
-}
-
-// --cells N: the parameter box cut into cells, each certified with its own P (certify_cells.hpp).
-int run_cells(const CertifyCli& cli, const Scenario& base,
-              const std::vector<ServoParameterRange>& ranges, const std::string& out) {
-  CellCertifyOptions o;
-  o.servo = cli.options;
-  o.fraction = cli.cell_fraction;
-  o.max_cells = cli.cells;
-  o.max_depth = cli.cell_depth;
-  o.initial_depth = cli.cell_grid * int(ranges.size());
-  if (!cli.quiet) {
-    o.progress = [](const std::string& line) { std::cerr << "certify: " << line << "\n"; };
-    std::cerr << "certify: up to " << cli.cells << " cells, each at " << cli.cell_fraction
-              << " of its falsification bound (budget " << budget_text(o.servo.certify)
-              << " per cell)\n";
-  }
-  const CellsCertificate cert = certify_servo_cells(base, ranges, o);
-
-  CommandOutputs outputs(out, "certify");
-  outputs.write("certificate.json", cells_certificate_json(cert));
-  certificate_parts::json run;
-  run["seconds"] = cert.seconds;
-  run["cells_tried"] = cert.cells_tried;
-  run["work"] = cert.work;
-  run["threads"] = o.servo.certify.threads;
-  outputs.write("scenario.toml", scenario_to_toml(base));
-  std::string coverage;
-  const bool certified = cert.verdict == CertifyVerdict::kCertified && !cert.cells.empty();
-  if (!cli.no_plot && certified) {
-    std::vector<CertifiedSet> every;
-    for (const ServoCertificate& c : cert.cells) every.push_back(certified_set(c));
-    const ServoCertificate& centre = cert.cells[centre_cell(cert)];
-    const BasinSlices slices =
-        basin_slices(certified_set(centre), every, centre.result.shell.root.head(3), base, ranges,
-                     cli.slice_points, cli.quiet);
-    outputs.write("basin_slices.csv", slices.csv);
-    outputs.plot(certify_plot_script(), {"certificate.json", "basin_slices.csv"},
-                 "certificate.png");
-    coverage = coverage_text(slices, true);
-    run["basin"] = {{"converged", slices.converged},
-                    {"covered_by_centre_cell", slices.covered},
-                    {"covered_by_every_cell", slices.covered_by_every}};
-  }
-  outputs.write("run.json", run.dump(1) + "\n");
-  outputs.commit();
-
-  std::cout << "certify '" << base.name << "': " << to_string(cert.verdict) << " (" << cert.detail
-            << ")\n";
-  for (std::size_t k = 0; k < cert.cells.size(); ++k) {
-    const ServoCertificate& c = cert.cells[k];
-    std::cout << "  cell " << k << ":";
-    for (const auto& p : c.parameters) std::cout << " [" << p.lower << ", " << p.upper << "]";
-    std::cout << "  c = " << c.result.level << " of bound " << c.result.falsification_bound << " ("
-              << level_fraction_of(c) << "; confirmed bound "
-              << (std::isfinite(c.confirmed_bound) ? std::to_string(c.confirmed_bound)
-                                                   : std::string("none"))
-              << ", " << c.P_method << ")\n";
-  }
-  std::cout << "  cells tried: " << cert.cells_tried << ", work " << cert.work << ", time "
-            << cert.seconds << " s\n";
-  if (!coverage.empty()) std::cout << "  basin:       " << coverage << "\n";
-  std::cout << "  outputs:     " << outputs.listing() << std::endl;
-  return cert.verdict == CertifyVerdict::kCertified ? 0 : 1;
 }
 
 struct CheckCli {

@@ -58,20 +58,9 @@ CheckResult check_cells(const json& j, const CheckOptions& options,
   res.system = "cells";
   const json& scenario = field(j, "scenario_toml", "");
   if (!scenario.is_string()) bad("scenario_toml: expected a string");
-  const json& params = field(j, "parameters", "");
-  if (!params.is_array() || params.empty()) bad("parameters: expected a non-empty array");
-  const int m = int(params.size());
-  CBox root{Eigen::VectorXd(m), Eigen::VectorXd(m)};
   std::vector<std::string> keys;
-  for (int k = 0; k < m; ++k) {
-    const std::string where = "parameters[" + std::to_string(k) + "].";
-    const json& key = field(params[k], "key", where);
-    if (!key.is_string()) bad(where + "key: expected a string");
-    keys.push_back(key.get<std::string>());
-    root.lo(k) = number(field(params[k], "lower", where), where + "lower");
-    root.hi(k) = number(field(params[k], "upper", where), where + "upper");
-    if (!(root.lo(k) <= root.hi(k))) bad(where + "lower: above upper");
-  }
+  const CBox root = read_parameter_box(field(j, "parameters", ""), "parameters", keys);
+  if (keys.empty()) bad("parameters: expected a non-empty array");
   const std::vector<CBox> boxes = read_cell_tree(field(j, "cell_tree", ""), root);
   const json& cells = field(j, "cells", "");
   if (!cells.is_array()) bad("cells: expected an array");
@@ -101,15 +90,11 @@ CheckResult check_cells(const json& j, const CheckOptions& options,
       continue;
     }
     // Exactly its leaf's box, the parameters in the same order.
-    const json& cp = field(cell, "parameters", name + ".");
-    bool same = cp.is_array() && int(cp.size()) == m;
-    for (int k = 0; same && k < m; ++k) {
-      const std::string where = name + ".parameters[" + std::to_string(k) + "].";
-      same = field(cp[k], "key", where) == keys[k] &&
-             number(field(cp[k], "lower", where), where + "lower") == boxes[c].lo(k) &&
-             number(field(cp[k], "upper", where), where + "upper") == boxes[c].hi(k);
-    }
-    if (!same) fail("its parameters are not its leaf's box " + box_text(boxes[c]));
+    std::vector<std::string> cell_keys;
+    const CBox box =
+        read_parameter_box(field(cell, "parameters", name + "."), name + ".parameters", cell_keys);
+    if (cell_keys != keys || box.lo != boxes[c].lo || box.hi != boxes[c].hi)
+      fail("its parameters are not its leaf's box " + box_text(boxes[c]));
   }
   if (!res.ok) return res;
   for (std::size_t c = 0; c < cells.size(); ++c) {

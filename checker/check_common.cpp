@@ -613,6 +613,24 @@ CheckResult check_claims(CheckedSystem& sys, const json& j, const CBox& pbox,
   return res;
 }
 
+CBox read_parameter_box(const json& params, const std::string& name,
+                        std::vector<std::string>& keys) {
+  if (!params.is_array()) bad(name + ": expected an array");
+  keys.clear();
+  const int m = int(params.size());
+  CBox box{Eigen::VectorXd(m), Eigen::VectorXd(m)};
+  for (int k = 0; k < m; ++k) {
+    const std::string where = name + "[" + std::to_string(k) + "].";
+    const json& key = field(params[k], "key", where);
+    if (!key.is_string()) bad(where + "key: expected a string");
+    keys.push_back(key.get<std::string>());
+    box.lo(k) = number(field(params[k], "lower", where), where + "lower");
+    box.hi(k) = number(field(params[k], "upper", where), where + "upper");
+    if (!(box.lo(k) <= box.hi(k))) bad(where + "lower: above upper");
+  }
+  return box;
+}
+
 std::optional<CheckResult> unless_certified(const json& j) {
   const json& verdict = field(j, "verdict", "");
   if (!verdict.is_string()) bad("verdict: expected a string");

@@ -51,6 +51,12 @@ struct CBox {
 };
 std::string box_text(const CBox& b);
 
+// A parameter box as written: [{key, lower, upper}, ...] at `name` (e.g. "parameters" or
+// "cell 3.parameters"): each key a string, each bound a finite number, lower <= upper. The keys
+// in order go to `keys`.
+CBox read_parameter_box(const json& params, const std::string& name,
+                        std::vector<std::string>& keys);
+
 enum class ShellVerdict { kOutside, kInner, kDecrease };
 enum class LocalVerdict { kLocal, kOutside };
 std::optional<ShellVerdict> parse_shell_verdict(const std::string& text);

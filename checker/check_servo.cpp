@@ -456,19 +456,9 @@ std::unique_ptr<CheckedSystem> make_servo_system(const json& j, const CheckOptio
   } catch (const std::exception& e) {
     bad(std::string("scenario_toml: ") + e.what());
   }
-  const json& params = field(j, "parameters", "");
-  if (!params.is_array()) bad("parameters: expected an array");
   std::vector<std::string> keys;
-  parameter_box.lo.resize(params.size()), parameter_box.hi.resize(params.size());
-  for (std::size_t k = 0; k < params.size(); ++k) {
-    const json& key = field(params[k], "key", "parameters[].");
-    if (!key.is_string()) bad("parameters[].key: expected a string");
-    keys.push_back(key.get<std::string>());
-    (void)slot_of_key(keys.back());
-    parameter_box.lo(k) = number(field(params[k], "lower", "parameters[]."), "parameters[].lower");
-    parameter_box.hi(k) = number(field(params[k], "upper", "parameters[]."), "parameters[].upper");
-    if (!(parameter_box.lo(k) <= parameter_box.hi(k))) bad("parameters[]: lower above upper");
-  }
+  parameter_box = read_parameter_box(field(j, "parameters", ""), "parameters", keys);
+  for (const std::string& key : keys) (void)slot_of_key(key);
   refusals = servo_refusals(scenario, keys);
   if (!refusals.empty()) return nullptr;
   const json& cand = field(j, "candidate", "");

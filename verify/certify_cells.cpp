@@ -98,13 +98,17 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
                                      const std::vector<ServoParameterRange>& parameters,
                                      const CellCertifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (options.servo.certify.level)
-    throw AnalysisError("--level: cells are certified at --cell-fraction of their own bound");
-  if (!(options.fraction > 0.0 && options.fraction <= 1.0))
-    throw AnalysisError("--cell-fraction: must be in (0, 1]");
+  // Each cell is first tried with `attempt`: at the fraction of its own bound, refused at once
+  // when its parameter partition reaches the cell search's cap.
+  ServoCertifyOptions attempt = options.servo;
+  attempt.certify.level_fraction = options.fraction;
+  attempt.certify.max_parameter_cells =
+      std::min(attempt.certify.max_parameter_cells, options.max_parameter_cells_per_cell);
+  attempt.certify.refuse_at_parameter_cap = true;
+  // --level (exclusive with the fraction), --cell-fraction and the budgets.
+  check_certify_options(attempt.certify);
   if (options.max_cells < 1) throw AnalysisError("--cells: must be >= 1");
   if (options.max_depth < 0) throw AnalysisError("--cell-depth: must be >= 0");
-  check_certify_options(options.servo.certify);
   if (options.servo.kind != CandidateKind::kQuadratic)
     throw AnalysisError("--cells: only the quadratic candidate is certified cell-wise");
   std::vector<ServoParameter> keys;
@@ -124,16 +128,10 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
     throw AnalysisError("--cell-grid: the initial splits must be within --cell-depth");
   std::vector<Node> nodes{Node{parameters}};
   int reserved = 1;  // leaves the tree will have: done plus pending
-  if ((1L << std::min(options.initial_depth, 30)) > options.max_cells)
-    throw AnalysisError("--cells: fewer than the initial grid's " +
-                        std::to_string(1L << std::min(options.initial_depth, 30)) + " cells");
-  ServoCertifyOptions attempt = options.servo;
-  attempt.certify.level_fraction = options.fraction;
-  attempt.certify.max_parameter_cells =
-      std::min(attempt.certify.max_parameter_cells, options.max_parameter_cells_per_cell);
-  attempt.certify.refuse_at_parameter_cap = true;
-  // The ordinary certification (the largest level of the ladder, the partition's own cap).
-  ServoCertifyOptions fallback = options.servo;
+  const long grid_cells = 1L << std::min(options.initial_depth, 30);
+  if (grid_cells > options.max_cells)
+    throw AnalysisError("--cells: fewer than the initial grid's " + std::to_string(grid_cells) +
+                        " cells");
   const int threads = options.servo.certify.threads > 0 ? options.servo.certify.threads
 #ifdef _OPENMP
                                                         : omp_get_max_threads();
@@ -220,8 +218,9 @@ CellsCertificate certify_servo_cells(const Scenario& scenario,
             std::to_string(options.fraction) + " of its bound (" + cert->result.detail +
             "); split " + servo_parameter_key(nodes[id].box[k].parameter) + " (" + why + ")");
     }
-    // Cells that may not be split further: the largest level of the ladder.
-    std::vector<ServoCertificate> kept = certify_all(fallbacks, fallback);
+    // Cells that may not be split further: the ordinary certification (the largest level of
+    // the ladder, the partition's own cap).
+    std::vector<ServoCertificate> kept = certify_all(fallbacks, options.servo);
     for (std::size_t i = 0; i < fallbacks.size(); ++i) {
       if (kept[i].result.verdict != CertifyVerdict::kCertified &&
           out.verdict == CertifyVerdict::kCertified) {
@@ -279,10 +278,10 @@ namespace {
 // The largest t with {d' P_ref d <= t} inside every cell's {d' P_k d <= c_k}: t = min_k c_k /
 // lambda_max(P_ref^-1/2 P_k P_ref^-1/2). Informational (the checker does not read it).
 double common_level(const std::vector<ServoCertificate>& cells, const Eigen::Matrix3d& P_ref) {
-  const Eigen::LLT<Eigen::Matrix3d> L(P_ref);
+  const Eigen::Matrix3d Li =
+      Eigen::LLT<Eigen::Matrix3d>(P_ref).matrixL().solve(Eigen::Matrix3d::Identity());
   double t = std::numeric_limits<double>::infinity();
   for (const ServoCertificate& c : cells) {
-    const Eigen::Matrix3d Li = L.matrixL().solve(Eigen::Matrix3d::Identity());
     const Eigen::Matrix3d M = Li * c.candidate.P * Li.transpose();
     const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvalues().maxCoeff();
     t = std::min(t, c.result.level / lmax);

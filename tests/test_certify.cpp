@@ -110,7 +110,7 @@ TEST(CertifyKnownAnswers, CubicReachesNearlyOneAndNeverOne) {
 
 TEST(CertifyKnownAnswers, CubicRefusesALevelAboveOne) {
   auto problem = problem_without_parameters(Cubic{}, interval_box({{-3.0, 3.0}}));
-  CertifyOptions opt;
+  CertifyOptions opt = known_answer_options(200'000);  // a work budget, not the 60 s default
   opt.level = 1.1;
   const CertifyResult r = certify(*problem, opt);
   EXPECT_EQ(r.verdict, CertifyVerdict::kRefused);

@@ -40,7 +40,7 @@ find_package(CLI11 REQUIRED)
 # the C++-only algorithms), NLopt::nlopt_cxx.
 find_package(NLopt 2.7 REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
              NO_DEFAULT_PATH)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d structured_light)
 # CSDP (semidefinite programming, solvers/sdp.hpp): Debian's libsdp-dev has no CMake or pkg-config
 # files. libsdp.so carries its own BLAS/LAPACK dependencies.
 find_path(SLVS_CSDP_INCLUDE_DIR csdp/declarations.h)
@@ -64,6 +64,7 @@ add_subdirectory(scenario)
 add_subdirectory(io)
 add_subdirectory(servo)
 add_subdirectory(vision)
+add_subdirectory(coded)
 add_subdirectory(parallel)
 add_subdirectory(analysis)
 add_subdirectory(verify)
@@ -72,7 +73,7 @@ add_subdirectory(checker)
 add_library(slvs_all INTERFACE)
 add_library(slvs::slvs ALIAS slvs_all)
 set_target_properties(slvs_all PROPERTIES EXPORT_NAME slvs)
-target_link_libraries(slvs_all INTERFACE slvs_vision slvs_analysis slvs_verify slvs_checker)
+target_link_libraries(slvs_all INTERFACE slvs_vision slvs_coded slvs_analysis slvs_verify slvs_checker)
 install(TARGETS slvs_all EXPORT slvsTargets)
 add_subdirectory(apps)
 

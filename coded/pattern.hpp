@@ -25,35 +25,9 @@
 
 #include <slvs/coded/one_shot_options.hpp>
 #include <slvs/coded/time_code_options.hpp>
-#include <slvs/model/enum_names.hpp>
+#include <slvs/scenario/scenario.hpp>  // PatternKind, CodedAxes (the [scan] vocabulary)
 
 namespace slvs::inline coded {
-
-enum class PatternKind {
-  kBinary,           // Posdamer-Altschuler binary stripes
-  kGray,             // Inokuchi Gray code
-  kNaryGray,         // Caspi: n-ary Gray code in colour
-  kGrayPhaseShift,   // Gray code + N-step phase shifting
-  kLineShift,        // Guhring: Gray code + shifted lines
-  kOpencvGray,       // OpenCV structured_light::GrayCodePattern, then white, then black
-  kDebruijnStripes,  // Zhang-Curless-Seitz De Bruijn colour stripes, DP decoding along scanlines
-  kMarray,           // pseudo-random M-array of coloured spots, window decoding
-  kGreyRamp,         // Carrihill-Hummel intensity ratio
-  kRainbow,          // Tajima-Iwakawa rainbow (hue ramp)
-  kPagesDebruijn,    // the thesis' De Bruijn stripes with both peaks and edges located
-};
-constexpr auto names_of(PatternKind) {
-  return names_in_order<PatternKind>({"binary", "gray", "nary_gray", "gray_phase_shift",
-                                      "line_shift", "opencv_gray", "debruijn_stripes", "marray",
-                                      "grey_ramp", "rainbow", "pages_debruijn"});
-}
-
-// Which projector axes a pattern codes: columns (u_p: plane triangulation), rows (v_p), or both
-// (ray triangulation).
-enum class CodedAxes { kColumns, kRows, kBoth };
-constexpr auto names_of(CodedAxes) {
-  return names_in_order<CodedAxes>({"columns", "rows", "both"});
-}
 
 // Every option of every pattern. The family blocks are in their own headers.
 struct PatternOptions {

@@ -173,6 +173,15 @@ struct ErrorsConfig {
   double u0_offset = 0.0;
   double v0_offset = 0.0;
   Eigen::Vector3d hand_eye_rotation_deg = Eigen::Vector3d::Zero();
+  // Projector: true fx = projector_fx_scale * fx, true u0 = u0 + projector_u0_offset (same for
+  // y); true pose = nominal pose composed with the rigid error (rotation, then translation, in
+  // the camera frame).
+  double projector_fx_scale = 1.0;
+  double projector_fy_scale = 1.0;
+  double projector_u0_offset = 0.0;
+  double projector_v0_offset = 0.0;
+  Eigen::Vector3d projector_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d projector_translation = Eigen::Vector3d::Zero();
 };
 
 enum class SimulationMode { kContinuous, kDiscrete };
@@ -191,6 +200,80 @@ struct SimulationConfig {
   double max_step = 0.0;    // s, CVODE's largest step (continuous mode); 0: no limit
 };
 
+// ---- Coded structured light: the projector and the scan ([projector], [scan]) ----------------
+
+// A pattern of coded structured light (coded/pattern.hpp, docs/coded_light.md).
+enum class PatternKind {
+  kBinary,           // Posdamer-Altschuler binary stripes
+  kGray,             // Inokuchi Gray code
+  kNaryGray,         // Caspi: n-ary Gray code in colour
+  kGrayPhaseShift,   // Gray code + N-step phase shifting
+  kLineShift,        // Guhring: Gray code + shifted lines
+  kOpencvGray,       // OpenCV structured_light::GrayCodePattern, then white, then black
+  kDebruijnStripes,  // Zhang-Curless-Seitz De Bruijn colour stripes, DP decoding along scanlines
+  kMarray,           // pseudo-random M-array of coloured spots, window decoding
+  kGreyRamp,         // Carrihill-Hummel intensity ratio
+  kRainbow,          // Tajima-Iwakawa rainbow (hue ramp)
+  kPagesDebruijn,    // the thesis' De Bruijn stripes with both peaks and edges located
+};
+constexpr auto names_of(PatternKind) {
+  return names_in_order<PatternKind>({"binary", "gray", "nary_gray", "gray_phase_shift",
+                                      "line_shift", "opencv_gray", "debruijn_stripes", "marray",
+                                      "grey_ramp", "rainbow", "pages_debruijn"});
+}
+
+// Which projector axes a pattern codes: columns (u_p: plane triangulation), rows (v_p), or both
+// (ray triangulation).
+enum class CodedAxes { kColumns, kRows, kBoth };
+constexpr auto names_of(CodedAxes) {
+  return names_in_order<CodedAxes>({"columns", "rows", "both"});
+}
+
+// The nominal projector: an inverse pinhole (same pixel convention as the camera: pixel (i, j)
+// covers [i, i + 1) x [j, j + 1)), rigidly mounted on the camera: a projector-frame point X_p is
+// X_c = R X_p + position in the camera frame, R from rotation_deg (rotation vector).
+struct ProjectorConfig {
+  int width = 1024;
+  int height = 768;
+  double fx = 1400.0;
+  double fy = 1400.0;
+  double u0 = 512.0;
+  double v0 = 384.0;
+  double k1 = 0.0;
+  double k2 = 0.0;
+  Eigen::Vector3d position = Eigen::Vector3d(0.2, 0.0, 0.0);
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d(0.0, -14.0, 0.0);
+};
+
+enum class ScanCamera { kColour, kGrey };
+constexpr auto names_of(ScanCamera) { return names_in_order<ScanCamera>({"colour", "grey"}); }
+
+enum class AlbedoMap { kUniform, kChecker };
+constexpr auto names_of(AlbedoMap) { return names_in_order<AlbedoMap>({"uniform", "checker"}); }
+
+// A scan: the pattern, and the radiometry of the survey's model C = A K P(c) + C0 per camera pixel
+// (A crosstalk, K per-channel reflectance, P the projector's response c -> gain (c/255)^gamma,
+// C0 ambient), blur, noise and 8-bit quantisation (coded/pattern_render.hpp).
+struct ScanConfig {
+  PatternKind pattern = PatternKind::kGray;
+  CodedAxes axes = CodedAxes::kColumns;
+  ScanCamera camera = ScanCamera::kColour;
+  int supersampling = 2;
+  Eigen::Matrix3d crosstalk = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d reflectance = Eigen::Vector3d(0.8, 0.8, 0.8);
+  AlbedoMap albedo = AlbedoMap::kUniform;
+  Eigen::Vector3d checker_reflectance = Eigen::Vector3d(0.8, 0.35, 0.2);
+  double checker_size = 0.05;
+  Eigen::Vector3d gamma = Eigen::Vector3d(1.0, 1.0, 1.0);
+  double projector_gain = 220.0;
+  Eigen::Vector3d ambient = Eigen::Vector3d(8.0, 8.0, 8.0);
+  double projector_blur = 0.5;
+  double camera_blur = 0.5;
+  double read_noise = 1.0;
+  double electrons_per_grey = 40.0;
+  long seed = 1;
+};
+
 struct Scenario {
   std::string name = "scenario";
   CameraConfig camera;
@@ -200,6 +283,8 @@ struct Scenario {
   ControllerConfig controller;
   ErrorsConfig errors;
   SimulationConfig simulation;
+  ProjectorConfig projector;
+  ScanConfig scan;
 };
 
 }  // namespace slvs::inline scenario

@@ -298,6 +298,21 @@ std::vector<TableSpec> make_schema() {
         field<&ErrorsConfig::hand_eye_rotation_deg>(
             "hand_eye_rotation_deg", R::kFinite, "deg",
             "Hand-eye rotation error `R_he` (rotation vector)"),
+        field<&ErrorsConfig::projector_fx_scale>("projector_fx_scale", R::kPositive, "",
+                                                 "True / nominal projector fx, > 0"),
+        field<&ErrorsConfig::projector_fy_scale>("projector_fy_scale", R::kPositive, "",
+                                                 "True / nominal projector fy, > 0"),
+        field<&ErrorsConfig::projector_u0_offset>("projector_u0_offset", R::kFinite, "px",
+                                                  "True projector u0 - nominal u0"),
+        field<&ErrorsConfig::projector_v0_offset>("projector_v0_offset", R::kFinite, "px",
+                                                  "True projector v0 - nominal v0"),
+        field<&ErrorsConfig::projector_rotation_deg>(
+            "projector_rotation_deg", R::kFinite, "deg",
+            "Projector mounting error: rotation (rotation vector, camera frame, about the "
+            "projector centre)"),
+        field<&ErrorsConfig::projector_translation>("projector_translation", R::kFinite, "m",
+                                                    "Projector mounting error: translation, "
+                                                    "camera frame"),
         tables<&ErrorsConfig::lasers>(
             "laser", &kErrorsLaser,
             "Per-laser errors: none, or exactly one entry per laser (4 for the cross, else the "
@@ -326,6 +341,76 @@ std::vector<TableSpec> make_schema() {
         field<&SimulationConfig::max_step>(
             "max_step", R::kNonNegative, "s",
             "Largest CVODE step (continuous mode), >= 0; 0 = no limit (CVODE's own choice)")}});
+  t.push_back(
+      {"projector",
+       "`[projector]`: nominal projector of coded structured light (`slvs scan`)",
+       &section_of<&Scenario::projector>,
+       {field<&ProjectorConfig::width>("width", R::kAtLeastOne, "px", "Projector columns, >= 2"),
+        field<&ProjectorConfig::height>("height", R::kAtLeastOne, "px", "Projector rows, >= 2"),
+        field<&ProjectorConfig::fx>("fx", R::kPositive, "px", "Focal length along u_p, > 0"),
+        field<&ProjectorConfig::fy>("fy", R::kPositive, "px", "Focal length along v_p, > 0"),
+        field<&ProjectorConfig::u0>("u0", R::kFinite, "px", "Principal point u_p"),
+        field<&ProjectorConfig::v0>("v0", R::kFinite, "px", "Principal point v_p"),
+        field<&ProjectorConfig::k1>("k1", R::kFinite, "", "Radial distortion, coefficient of r^2"),
+        field<&ProjectorConfig::k2>("k2", R::kFinite, "", "Radial distortion, coefficient of r^4"),
+        field<&ProjectorConfig::position>("position", R::kFinite, "m",
+                                          "Projector centre in the camera frame"),
+        field<&ProjectorConfig::rotation_deg>(
+            "rotation_deg", R::kFinite, "deg",
+            "Camera-from-projector rotation (rotation vector): `X_c = R X_p + position`")},
+       "An inverse pinhole with the camera's pixel convention (pixel `(i, j)` covers `[i, i + 1) "
+       "x [j, j + 1)`),\nrigidly mounted on the camera. Every scenario has one (these defaults "
+       "when the table is absent);\nonly `slvs scan` uses it."});
+  t.push_back(
+      {"scan",
+       "`[scan]`: coded structured-light scan (`slvs scan`)",
+       &section_of<&Scenario::scan>,
+       {field<&ScanConfig::pattern>(
+            "pattern", R::kNone, "",
+            "`\"binary\"`, `\"gray\"`, `\"nary_gray\"`, `\"gray_phase_shift\"`, "
+            "`\"line_shift\"`, `\"opencv_gray\"`, `\"debruijn_stripes\"`, `\"marray\"`, "
+            "`\"grey_ramp\"`, `\"rainbow\"`, `\"pages_debruijn\"`"),
+        field<&ScanConfig::axes>("axes", R::kNone, "",
+                                 "Time-multiplexed codes: `\"columns\"`, `\"rows\"` or "
+                                 "`\"both\"` (ray triangulation)"),
+        field<&ScanConfig::camera>("camera", R::kNone, "",
+                                   "`\"colour\"` (BGR frames) or `\"grey\"` camera"),
+        field<&ScanConfig::supersampling>("supersampling", R::kAtLeastOne, "",
+                                          "n x n rays per camera pixel, 1..8"),
+        field<&ScanConfig::crosstalk>("crosstalk", R::kNonNegative, "",
+                                      "`A`: camera channel i from projector channel j, rows "
+                                      "R, G, B; elements >= 0"),
+        field<&ScanConfig::reflectance>("reflectance", R::kNonNegative, "",
+                                        "`K`: surface reflectance per channel (R, G, B), >= 0"),
+        field<&ScanConfig::albedo>("albedo", R::kNone, "",
+                                   "`\"uniform\"` (`reflectance`) or `\"checker\"` "
+                                   "(squares of `reflectance` and `checker_reflectance`)"),
+        field<&ScanConfig::checker_reflectance>("checker_reflectance", R::kNonNegative, "",
+                                                "Second reflectance of the checker, >= 0"),
+        field<&ScanConfig::checker_size>("checker_size", R::kPositive, "m",
+                                         "Checker square side (world x, y), > 0"),
+        field<&ScanConfig::gamma>("gamma", R::kPositive, "",
+                                  "`P`: projector response `gain (c / 255)^gamma` per channel, "
+                                  "> 0"),
+        field<&ScanConfig::projector_gain>("projector_gain", R::kPositive, "grey",
+                                           "Grey levels of a white pixel on `K = 1` at normal "
+                                           "incidence, > 0"),
+        field<&ScanConfig::ambient>("ambient", R::kNonNegative, "grey",
+                                    "`C0`: ambient camera reading per channel, >= 0"),
+        field<&ScanConfig::projector_blur>("projector_blur", R::kNonNegative, "px",
+                                           "Projector defocus (Gaussian sigma, projector "
+                                           "pixels), >= 0"),
+        field<&ScanConfig::camera_blur>("camera_blur", R::kNonNegative, "px",
+                                        "Camera PSF (Gaussian sigma, camera pixels), >= 0"),
+        field<&ScanConfig::read_noise>("read_noise", R::kNonNegative, "grey",
+                                       "Read noise standard deviation, >= 0"),
+        field<&ScanConfig::electrons_per_grey>(
+            "electrons_per_grey", R::kNonNegative, "",
+            "Shot noise: variance grey / this (0 = no shot noise), >= 0"),
+        field<&ScanConfig::seed>("seed", R::kNone, "", "Noise seed (frame f of seed s: its own "
+                                                       "stream)")},
+       "Each camera pixel reads `C = A K P(c) + C0` (the survey's radiometric model), then blur, "
+       "noise,\n8-bit quantisation. See docs/coded_light.md."});
   return t;
 }
 

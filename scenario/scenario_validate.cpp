@@ -93,7 +93,12 @@ void check_field(const std::string& key, const FieldSpec& f, const FieldRef& ref
         } else if constexpr (std::is_same_v<R, std::optional<Eigen::Vector3d>*>) {
           if (r->has_value()) check_elements(key, **r, f.rule);
         } else if constexpr (std::is_same_v<R, Eigen::Matrix3d*>) {
-          check_symmetric(key, *r);
+          if (f.rule == FieldRule::kSymmetric)
+            check_symmetric(key, *r);
+          else
+            for (int i = 0; i < 3; ++i)
+              check_elements(indexed(key, std::size_t(i)), Eigen::Vector3d(r->row(i).transpose()),
+                             f.rule);
         } else if constexpr (std::is_same_v<R, DepthRef>) {
           if (*r.choice == DepthChoice::kConstant)
             check_number(key, *r.value, f.rule);

@@ -71,13 +71,12 @@ std::vector<NumericKey> numeric_keys(Scenario s) {
 // A value the key's rule accepts, different from `old` (for a direction element: one that changes
 // the normalised vector).
 double valid_value(const FieldSpec& f, double old) {
+  if (f.type == FieldType::kInteger) return old + 7.0;  // any integer rule (kAtLeastOne, kNone)
   switch (f.rule) {
     case FieldRule::kDirection:
       return old != 0.0 ? -old : 0.5;
     case FieldRule::kOpenUnit:
       return old == 0.25 ? 0.5 : 0.25;
-    case FieldRule::kAtLeastOne:
-      return old + 7.0;
     default:
       return std::abs(old) + 0.375;
   }

@@ -13,37 +13,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-PinholeCamera<double> camera_from(const CameraConfig& c) {
-  PinholeCamera<double> cam;
-  cam.fx = c.fx, cam.fy = c.fy, cam.u0 = c.u0, cam.v0 = c.v0, cam.k1 = c.k1, cam.k2 = c.k2;
-  cam.width = c.width, cam.height = c.height;
-  return cam;
-}
-
-LaserSensor<double> nominal_sensor_from(const SensorConfig& c) {
-  if (c.layout == SensorLayout::kCross) return nominal_cross(c.half_width);
-  LaserSensor<double> sensor;
-  for (const auto& l : c.lasers) sensor.push_back({l.origin, l.direction.normalized()});
-  return sensor;
-}
-
-Surface<double> surface_from(const SurfaceConfig& c) {
-  switch (c.type) {
-    case SurfaceType::kPlane:
-      return plane_through<double>(c.point, c.normal);
-    case SurfaceType::kSphere:
-      return sphere<double>(c.center, c.radius);
-    case SurfaceType::kEllipticCylinder:
-      return elliptic_cylinder<double>(c.center, c.axis, c.major_direction, c.radii(0), c.radii(1));
-    case SurfaceType::kHyperbolicCylinder:
-      return hyperbolic_cylinder<double>(c.center, c.axis, c.major_direction, c.radii(0),
-                                         c.radii(1));
-    case SurfaceType::kQuadric:
-      return Quadric<double>{c.Q, c.q, c.q0};
-  }
-  throw ServoError("surface.type: unsupported");
-}
-
 Eigen::Matrix3d rotation_deg(const Eigen::Vector3d& r) {
   return so3_exp<double>(r * kDegToRad);
 }
@@ -228,6 +197,38 @@ MatX6<double> object_interaction(const std::vector<Eigen::Vector2d>& x,
 }
 
 }  // namespace
+
+PinholeCamera<double> camera_from(const CameraConfig& c) {
+  PinholeCamera<double> cam;
+  cam.fx = c.fx, cam.fy = c.fy, cam.u0 = c.u0, cam.v0 = c.v0, cam.k1 = c.k1, cam.k2 = c.k2;
+  cam.width = c.width, cam.height = c.height;
+  return cam;
+}
+
+LaserSensor<double> nominal_sensor_from(const SensorConfig& c) {
+  if (c.layout == SensorLayout::kCross) return nominal_cross(c.half_width);
+  LaserSensor<double> sensor;
+  for (const auto& l : c.lasers) sensor.push_back({l.origin, l.direction.normalized()});
+  return sensor;
+}
+
+Surface<double> surface_from(const SurfaceConfig& c) {
+  switch (c.type) {
+    case SurfaceType::kPlane:
+      return plane_through<double>(c.point, c.normal);
+    case SurfaceType::kSphere:
+      return sphere<double>(c.center, c.radius);
+    case SurfaceType::kEllipticCylinder:
+      return elliptic_cylinder<double>(c.center, c.axis, c.major_direction, c.radii(0), c.radii(1));
+    case SurfaceType::kHyperbolicCylinder:
+      return hyperbolic_cylinder<double>(c.center, c.axis, c.major_direction, c.radii(0),
+                                         c.radii(1));
+    case SurfaceType::kQuadric:
+      return Quadric<double>{c.Q, c.q, c.q0};
+  }
+  throw ServoError("surface.type: unsupported");
+}
+
 
 void axis_tilt_and_depth(const Surface<double>& surface_c, double& tilt_deg, double& depth) {
   const RayHit<double> hit =

@@ -49,6 +49,12 @@ struct ServoSystem {
   std::vector<std::string> feature_names;
 };
 
+// The nominal camera of [camera] (pixels, distortion as given).
+PinholeCamera<double> camera_from(const CameraConfig& camera);
+
+// The surface of [surface], in the world frame.
+Surface<double> surface_from(const SurfaceConfig& surface);
+
 // Validates the scenario's combination of choices and precomputes s*, L*. Throws ServoError.
 ServoSystem build_servo_system(const Scenario& scenario);
 

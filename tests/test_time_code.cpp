@@ -162,6 +162,41 @@ TEST(TimeCodeIdentity, FewerBitsGiveStripeCentres) {
   }
 }
 
+// Identity capture with edges: every projector pixel boundary is an edge at a camera pixel
+// boundary, given at the pixel to its right (below, for rows) carried to its centre: exact. A
+// pixel is decoded when an edge of one axis lies in it and the other axis (if coded) is dense
+// there: all but column 0 (columns), all but (0, 0) (both).
+TEST(TimeCodeIdentity, EdgesOfTheStripesThemselves) {
+  for (PatternKind kind : {PatternKind::kBinary, PatternKind::kGray})
+    for (EdgeMethod method : {EdgeMethod::kThreshold, EdgeMethod::kPositiveNegative})
+      for (CodedAxes axes : {CodedAxes::kColumns, CodedAxes::kBoth}) {
+        PatternOptions o = projector(100, 37, axes);
+        o.time.edges = method;
+        o.time.inverse = true;
+        const auto p = make_pattern(kind, o);
+        const DecodedMap m = p->decode(p->generate());
+        int missing = 0;
+        double worst = 0.0;
+        for (int y = 0; y < o.height; ++y)
+          for (int x = 0; x < o.width; ++x) {
+            const bool expected = axes == CodedAxes::kColumns ? x > 0 : (x > 0 || y > 0);
+            const double u = m.u.at<double>(y, x), v = m.v.at<double>(y, x);
+            if (!expected) {
+              EXPECT_TRUE(std::isnan(u));
+              continue;
+            }
+            if (std::isnan(u) || (axes == CodedAxes::kBoth && std::isnan(v))) {
+              ++missing;
+              continue;
+            }
+            worst = std::max(worst, std::abs(u - (x + 0.5)));
+            if (axes == CodedAxes::kBoth) worst = std::max(worst, std::abs(v - (y + 0.5)));
+          }
+        EXPECT_EQ(missing, 0) << to_string(kind) << " " << to_string(method);
+        EXPECT_LE(worst, 1e-12) << to_string(kind) << " " << to_string(method);
+      }
+}
+
 // ---- synthetic captures ----
 
 // A tilted plane: camera point (continuous, pixel centres at c + 0.5) -> projector point.
@@ -337,6 +372,39 @@ TEST(TimeCodeWarp, DenseCodesOnATiltedPlane) {
       expect_warp(w, axes, realistic_capture());
 }
 
+// The Gray frames captured 1.5 projector pixels off the fine frames (a Gray / phase boundary
+// mismatch: different defocus, a projector's latency, ...): the complementary bit keeps every
+// period index right (a plain k = floor(k2 / 2) gets the pixels within 1.5 px of a period
+// boundary wrong by one period).
+TEST(TimeCodeWarp, PeriodIndexSurvivesAGrayPhaseMismatch) {
+  for (PatternKind kind : {PatternKind::kGrayPhaseShift, PatternKind::kLineShift}) {
+    PatternOptions o = projector(128, 96, CodedAxes::kBoth);
+    const auto p = make_pattern(kind, o);
+    const Capture c = realistic_capture();
+    Capture shifted = c;
+    shifted.camera_to_projector =
+        cv::Matx33d(1, 0, 1.5, 0, 1, -1.5, 0, 0, 1) * c.camera_to_projector;
+    const std::vector<cv::Mat> images = p->generate();
+    std::vector<cv::Mat> frames = capture(c, images);
+    const std::vector<cv::Mat> gray = capture(shifted, images);
+    // Layout: white, black, then per axis bits_for(2 K) Gray frames and the fine frames.
+    const int fine = kind == PatternKind::kGrayPhaseShift ? o.time.phase_steps
+                                                          : o.time.period / o.time.line_step;
+    int first = 2;
+    for (int extent : {o.width, o.height}) {
+      const int bits = bits_for(2 * ((extent + o.time.period - 1) / o.time.period));
+      for (int i = first; i < first + bits; ++i) frames[i] = gray[i];
+      first += bits + fine;
+    }
+    ASSERT_EQ(first, p->traits().frames);
+    const Score s = score(c, o, *p, p->decode(frames));
+    std::printf("%s, Gray frames 1.5 px off: decoded %.4f correct %.5f rms %.4f px\n",
+                to_string(kind), s.decoded, s.correct, s.rms);
+    EXPECT_GE(s.decoded, 0.97) << to_string(kind);
+    EXPECT_GE(s.correct, 0.995) << to_string(kind);
+  }
+}
+
 TEST(TimeCodeWarp, TrobinaEdgesAreSubPixel) {
   TimeCodeOptions threshold, positive_negative;
   threshold.edges = EdgeMethod::kThreshold;
@@ -344,9 +412,12 @@ TEST(TimeCodeWarp, TrobinaEdgesAreSubPixel) {
   positive_negative.inverse = true;
   for (PatternKind kind : {PatternKind::kBinary, PatternKind::kGray})
     for (const TimeCodeOptions& t : {threshold, positive_negative}) {
-      // Sparse: about one pixel in 2.4 holds an edge of the finest stripes (both directions
-      // of the codes: one edge per projector column boundary).
-      expect_warp({kind, t, 0.25, 0.99, 0.12}, CodedAxes::kColumns, realistic_capture());
+      // Sparse: about one pixel in 2.4 holds an edge (one per projector column boundary). The
+      // RMS bound (0.04 projector px, measured 0.010 - 0.020) is well below the 0.12 px of
+      // edges placed at pixel boundaries without interpolation.
+      expect_warp({kind, t, 0.25, 0.99, 0.04}, CodedAxes::kColumns, realistic_capture());
+      // The row code's edges, along camera columns.
+      expect_warp({kind, t, 0.25, 0.99, 0.04}, CodedAxes::kRows, realistic_capture());
       PatternOptions o = projector(128, 96, CodedAxes::kColumns);
       o.time = t;
       EXPECT_FALSE(make_pattern(kind, o)->traits().dense);

@@ -14,6 +14,8 @@ std::string type_text(const FieldSpec& f) {
       return "string";
     case FieldType::kInteger:
       return "int";
+    case FieldType::kBoolean:
+      return "bool";
     case FieldType::kNumber:
       return "float";
     case FieldType::kVector:
@@ -41,6 +43,7 @@ std::string default_text(const FieldSpec& f, void* owner) {
         if constexpr (std::is_same_v<R, EnumRef>) text = "`" + quote(r.name(r.value)) + "`";
         if constexpr (std::is_same_v<R, int*> || std::is_same_v<R, long*>)
           text = "`" + std::to_string(*r) + "`";
+        if constexpr (std::is_same_v<R, bool*>) text = *r ? "`true`" : "`false`";
         if constexpr (std::is_same_v<R, double*>) text = "`" + toml_float(*r) + "`";
         if constexpr (std::is_same_v<R, Eigen::Vector2d*> || std::is_same_v<R, Eigen::Vector3d*>)
           text = "`" + format_vector(*r, false) + "`";

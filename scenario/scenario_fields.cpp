@@ -52,6 +52,7 @@ constexpr FieldType type_of() {
   if constexpr (std::is_enum_v<T>) return FieldType::kEnum;
   if constexpr (std::is_same_v<T, std::string>) return FieldType::kString;
   if constexpr (std::is_same_v<T, int> || std::is_same_v<T, long>) return FieldType::kInteger;
+  if constexpr (std::is_same_v<T, bool>) return FieldType::kBoolean;
   if constexpr (std::is_same_v<T, double>) return FieldType::kNumber;
   if constexpr (std::is_same_v<T, Eigen::Vector2d> || std::is_same_v<T, Eigen::Vector3d>)
     return FieldType::kVector;

@@ -24,6 +24,7 @@ enum class FieldType {
   kString,          // "text"
   kEnum,            // one of the enum's names
   kInteger,         // int or long
+  kBoolean,         // true or false
   kNumber,          // float (an integer literal is accepted)
   kVector,          // [a, b] or [a, b, c]
   kMatrix,          // [[a, b, c], [d, e, f], [g, h, i]]
@@ -60,7 +61,7 @@ struct DepthRef {
 
 // One field of one scenario (pointers into it).
 using FieldRef =
-    std::variant<std::string*, EnumRef, int*, long*, double*, Eigen::Vector2d*, Eigen::Vector3d*,
+    std::variant<std::string*, EnumRef, int*, long*, bool*, double*, Eigen::Vector2d*, Eigen::Vector3d*,
                  Eigen::Matrix3d*, std::optional<Eigen::Vector3d>*, DepthRef>;
 
 struct TableSpec;

@@ -31,6 +31,7 @@ void check_element(const std::string& key, const FieldSpec& f, const std::vector
   switch (f.type) {
     case FieldType::kString:
     case FieldType::kEnum:
+    case FieldType::kBoolean:
     case FieldType::kTables:
       bad("not a numeric key");
       return;

@@ -40,6 +40,11 @@ std::string describe(const toml::node& n) {
   }
 }
 
+bool boolean_from(const toml::node& n, const std::string& key) {
+  if (const auto* b = n.as_boolean()) return b->get();
+  fail(key, "must be true or false, got " + describe(n));
+}
+
 double number_from(const toml::node& n, const std::string& key) {
   if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
   if (const auto* f = n.as_floating_point()) return f->get();
@@ -118,6 +123,7 @@ void read_value(const toml::node& n, const std::string& key, const FieldRef& ref
         if constexpr (std::is_same_v<R, std::string*>) *r = string_from(n, key);
         if constexpr (std::is_same_v<R, int*>) *r = integer_from<int>(n, key);
         if constexpr (std::is_same_v<R, long*>) *r = integer_from<long>(n, key);
+        if constexpr (std::is_same_v<R, bool*>) *r = boolean_from(n, key);
         if constexpr (std::is_same_v<R, double*>) *r = number_from(n, key);
         if constexpr (std::is_same_v<R, Eigen::Vector2d*>) *r = vector_from<2>(n, key);
         if constexpr (std::is_same_v<R, Eigen::Vector3d*>) *r = vector_from<3>(n, key);

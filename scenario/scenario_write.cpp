@@ -18,6 +18,7 @@ std::string field_line(std::string_view name, const FieldRef& ref) {
         if constexpr (std::is_same_v<R, EnumRef>) value = quote(r.name(r.value));
         if constexpr (std::is_same_v<R, int*> || std::is_same_v<R, long*>)
           value = std::to_string(*r);
+        if constexpr (std::is_same_v<R, bool*>) value = *r ? "true" : "false";
         if constexpr (std::is_same_v<R, double*>) value = toml_float(*r);
         if constexpr (std::is_same_v<R, Eigen::Vector2d*> || std::is_same_v<R, Eigen::Vector3d*>)
           value = format_vector(*r, true);

@@ -36,6 +36,7 @@ void collect(const std::string& path, const TableSpec& table, void* owner,
     switch (f.type) {
       case FieldType::kString:
       case FieldType::kEnum:
+      case FieldType::kBoolean:
         break;
       case FieldType::kTables:
         for (std::size_t i = 0; i < f.tables.size(owner); ++i)

@@ -1,5 +1,6 @@
 #include <slvs/coded/pattern_render.hpp>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -44,8 +45,8 @@ std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// Standard normal deviates by the Box-Muller transform of 53-bit uniforms: the same numbers on
-// every standard library (std::normal_distribution is implementation-defined).
+// Standard normal deviates by Marsaglia's polar method on 53-bit uniforms: the same numbers on
+// every standard library (std::normal_distribution is implementation-defined), no trigonometry.
 class NormalDeviates {
  public:
   explicit NormalDeviates(std::uint64_t seed) : rng_(seed) {}
@@ -54,16 +55,19 @@ class NormalDeviates {
       has_spare_ = false;
       return spare_;
     }
-    const double u1 = 1.0 - double(rng_() >> 11) * 0x1.0p-53;  // (0, 1]
-    const double u2 = double(rng_() >> 11) * 0x1.0p-53;
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 2.0 * kPi * u2;
-    spare_ = r * std::sin(angle);
-    has_spare_ = true;
-    return r * std::cos(angle);
+    for (;;) {
+      const double a = 2.0 * uniform() - 1.0, b = 2.0 * uniform() - 1.0;
+      const double s = a * a + b * b;
+      if (s >= 1.0 || s == 0.0) continue;
+      const double m = std::sqrt(-2.0 * std::log(s) / s);
+      spare_ = b * m;
+      has_spare_ = true;
+      return a * m;
+    }
   }
 
  private:
+  double uniform() { return double(rng_() >> 11) * 0x1.0p-53; }
   std::mt19937_64 rng_;
   bool has_spare_ = false;
   double spare_ = 0.0;
@@ -129,8 +133,18 @@ struct Reflectance {
   }
 };
 
+// The unit camera ray through pixel coordinates (u, v): PinholeCamera::normalised's fixed point,
+// by Newton's method stopped once converged (|residual| < 1e-14) instead of after 20 steps.
 Eigen::Vector3d unit_ray(const PinholeCamera<double>& camera, double u, double v) {
-  const Eigen::Vector2d x = camera.normalised(Eigen::Vector2d(u, v));
+  const Eigen::Vector2d xd((u - camera.u0) / camera.fx, (v - camera.v0) / camera.fy);
+  Eigen::Vector2d x = xd;
+  if (camera.has_distortion()) {
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector2d r = camera.distort(x) - xd;
+      if (r.squaredNorm() < 1e-28) break;
+      x -= camera.distortion_jacobian(x).inverse() * r;
+    }
+  }
   return Eigen::Vector3d(x.x(), x.y(), 1.0).normalized();
 }
 
@@ -261,7 +275,8 @@ cv::Mat PatternRenderer::render(const cv::Mat& pattern, std::uint64_t frame_inde
   for (int ch = 0; ch < 3; ++ch)
     for (int c = 0; c < 256; ++c)
       lut[ch][c] = float(o.projector_gain[ch] * 255.0 * std::pow(c / 255.0, o.projector_gamma[ch]));
-  cv::Mat emitted(Hp, Wp, CV_32FC3);
+  cv::Mat light(Hp + 2, Wp + 2, CV_32FC3);  // padded by one pixel for the bilinear cells
+  cv::Mat emitted = light(cv::Rect(1, 1, Wp, Hp));
   for (int j = 0; j < Hp; ++j) {
     const std::uint8_t* in = pattern.ptr<std::uint8_t>(j);
     float* out = emitted.ptr<float>(j);
@@ -276,10 +291,15 @@ cv::Mat PatternRenderer::render(const cv::Mat& pattern, std::uint64_t frame_inde
   if (o.projector_blur_sigma > 0.0) {
     const int k = 2 * int(std::ceil(4.0 * o.projector_blur_sigma)) + 1;
     cv::GaussianBlur(emitted, emitted, cv::Size(k, k), o.projector_blur_sigma,
-                     o.projector_blur_sigma, cv::BORDER_CONSTANT);
+                     o.projector_blur_sigma, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED);
   }
-  cv::Mat light;
-  cv::copyMakeBorder(emitted, light, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+  for (int j = 1; j <= Hp; ++j) {  // replicate the edge pixels into the padding
+    cv::Vec3f* row = light.ptr<cv::Vec3f>(j);
+    row[0] = row[1];
+    row[Wp + 1] = row[Wp];
+  }
+  light.row(1).copyTo(light.row(0));
+  light.row(Hp).copyTo(light.row(Hp + 1));
   const float* L = light.ptr<float>(0);
   const std::size_t stride = std::size_t(Wp + 2) * 3;
 

@@ -500,6 +500,15 @@ TEST(PatternRender, ProjectorThatDoesNotSeeTheSurface) {
                  aimed_projector(default_projector().lens, Eigen::Vector3d(0.0, 0, 2.0),
                                  Eigen::Vector3d(0.0, 0, 0.0)))));
   EXPECT_TRUE(throws_message(scene_with(sphere<double>(Eigen::Vector3d(0, 0, -3), 0.5))));
+  // A camera inside a sphere, the projector outside: the inner wall faces the projector, but
+  // its light is stopped by the near wall (the shadow ray, not the facing test, says so).
+  const Surface<double> shell = sphere<double>(Eigen::Vector3d(0, 0, 0.3), 1.0);
+  const PinholeCamera<double>& lens = default_projector().lens;
+  EXPECT_TRUE(throws_message(scene_with(
+      shell, small_camera(), aimed_projector(lens, Eigen::Vector3d(0.1, 0, -1.5), {0, 0, 1}))));
+  // The same shell with the projector inside: lit.
+  EXPECT_FALSE(throws_message(scene_with(
+      shell, small_camera(), aimed_projector(lens, Eigen::Vector3d(0.1, 0, -0.3), {0, 0, 1}))));
   // The default scene is fine.
   EXPECT_FALSE(throws_message(scene_with(tilted_plane())));
 }

@@ -215,6 +215,14 @@ TEST(Triangulate, WrongCoordinatesMissTheSurface) {
       triangulate_rays(scene.camera, scene.projector, centre, Eigen::Vector2d(u + 0.5, v - 0.5));
   ASSERT_TRUE(r.ok());
   EXPECT_GT(r.gap, 1e-4);
+  // The point is the midpoint of the common perpendicular: gap / 2 from either ray.
+  auto distance_to = [&](const Ray<double>& ray) {
+    const Eigen::Vector3d w = r.point - ray.origin;
+    return (w - ray.direction * ray.direction.dot(w)).norm();
+  };
+  const Ray<double> light = scene.projector.ray(Eigen::Vector2d(u + 0.5, v - 0.5));
+  EXPECT_NEAR(distance_to(camera_ray(scene.camera, centre)), r.gap / 2, 1e-12);
+  EXPECT_NEAR(distance_to(light), r.gap / 2, 1e-12);
 }
 
 TEST(Triangulate, DepthJacobianPredictsTheErrorOfOnePixel) {

@@ -45,7 +45,8 @@ void check_reflectance(const std::string& key, const Eigen::Vector3d& k) {
 // 1 m when the axis misses it.
 double reference_distance(const PatternScene& scene) {
   const Surface<double> surface_c = pulled_back(scene.surface_world, scene.world_from_camera);
-  const RayHit<double> hit = intersect(surface_c, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
+  const RayHit<double> hit =
+      intersect(surface_c, Eigen::Vector3d(Eigen::Vector3d::Zero()), Eigen::Vector3d(Eigen::Vector3d::UnitZ()));
   if (hit.status != RayHitStatus::kHit) return 1.0;
   return (Eigen::Vector3d(0.0, 0.0, hit.mu) - scene.projector.centre()).norm();
 }

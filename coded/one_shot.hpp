@@ -1,5 +1,6 @@
-// One-shot patterns (debruijn_stripes, marray, pages_debruijn) and direct codes (grey_ramp,
-// rainbow).
+// One-shot patterns (debruijn_stripes, marray, pages_debruijn: stripe_patterns.hpp,
+// marray_pattern.hpp) and direct codes (grey_ramp, rainbow: direct_code.hpp). Their options are
+// OneShotOptions (one_shot_options.hpp).
 #pragma once
 
 #include <memory>
@@ -8,7 +9,8 @@
 
 namespace slvs::inline coded {
 
-// The pattern of a one-shot or direct kind. Throws std::invalid_argument.
+// Checks the options the kind uses (std::invalid_argument naming the field, e.g.
+// "one_shot.stripe_width: must be >= 2, got 1") and builds the pattern.
 std::unique_ptr<Pattern> make_one_shot_pattern(PatternKind kind, const PatternOptions& options);
 
 }  // namespace slvs::inline coded

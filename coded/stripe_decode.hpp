@@ -1,0 +1,60 @@
+// Decoding of colour-stripe patterns along camera rows (debruijn_stripes, pages_debruijn).
+//
+// A stripe code is a sequence of vertical stripes, stripe s covering projector columns
+// [s w, (s + 1) w); edge e (e = 0 .. stripes - 2) is the boundary between stripes e and e + 1, at
+// projector column u_p = (e + 1) w. Along each camera row the decoder
+//  1. locates colour edges: local maxima of the colour gradient sum_c |q_c(x) - q_c(x - 1)|, at
+//     least min_signal / 255 where q is the colour scaled to [0, 1], at least 0.25 where q is the
+//     colour divided by its largest channel (patterns whose luminance varies inside a stripe;
+//     pixels darker than min_signal get q = 0), refined to sub-pixel by a parabola through three
+//     samples;
+//  2. drops edges whose colour changes by less than min_signal grey levels in every channel
+//     (noise), then describes each edge by its normalised change of colour: per channel
+//     (right_c - left_c) / max(left_c, right_c, 0.3 max(all channels)), left and right sampled at
+//     the middle of the neighbouring stripes. A per-channel albedo scales left and right alike,
+//     so the change (about -1, 0 or +1 per channel) does not depend on the surface colour;
+//  3. matches the row's edges to the projected edges by dynamic programming: a monotonic
+//     alignment whose cost is the sum over matched pairs of the squared distance between observed
+//     and projected changes, plus 1 per observed edge left unmatched (spurious) and 1 per
+//     projected edge skipped between two matches (missed); projected edges before the first and
+//     after the last match are free (the camera sees part of the pattern);
+//  4. refuses an edge unless (a) its best alignment matches it (not "spurious"), (b) its own
+//     match cost is <= 0.6 (a transition that cannot be classified), and (c) every alternative
+//     (the edge matched to another projected edge, or unmatched), each with the best alignment of
+//     the rest of the row, costs at least 0.5 more (forward-backward DP), and (d) it belongs to a
+//     run of at least `window` accepted edges, consecutive in the row and matched to consecutive
+//     projected edges: a window of the De Bruijn sequence, unique by construction (fewer edges,
+//     e.g. a narrow lit band whose occlusion borders look like transitions, can match wrongly);
+//  5. peaks (pattern with luminance peaks at stripe centres): between two accepted edges matched
+//     to consecutive projected edges e and e + 1, the luminance (sum of channels) peak is located
+//     by a Blais-Rioux detector: the zero crossing of d(x) = Y(x+1) + Y(x+2) - Y(x-1) - Y(x-2),
+//     linearly interpolated; it is the centre of stripe e + 1, u_p = (e + 1.5) w.
+// A feature at camera column x_f (sub-pixel) with projector column U_f gives the camera pixel
+// containing it, c = floor(x_f), the value U_f + slope (c + 0.5 - x_f), where slope = dU/dx is
+// the secant through the row's previous and next accepted features (or the one neighbour there
+// is); a feature with no neighbour, or a non-increasing slope, is refused.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include <slvs/coded/pattern.hpp>
+
+namespace slvs::inline coded {
+
+struct StripeCode {
+  int stripe_width = 8;            // w, projector pixels
+  std::vector<cv::Vec3d> colours;  // per stripe, (R, G, B) in [0, 1] at the stripe's centre
+  bool luminance_peaks = false;    // stripes carry a luminance peak at their centre
+  int window = 3;                  // transitions identifying a place (the De Bruijn order)
+};
+
+// Decodes one colour frame (CV_8UC3, BGR) of a stripe code: u_p at the camera pixels of accepted
+// edges (and peaks); v NaN. `min_signal` in grey levels: darker stripes give no edges.
+DecodedMap decode_stripes(const cv::Mat& frame, const StripeCode& code, double min_signal);
+
+// The normalised change of colour from `left` to `right` (step 2 above; any common scale).
+cv::Vec3d normalised_colour_change(const cv::Vec3d& left, const cv::Vec3d& right,
+                                   double floor_level);
+
+}  // namespace slvs::inline coded

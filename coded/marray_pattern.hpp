@@ -23,6 +23,7 @@
 //     window missing a spot, with an unclassified spot, or not in the table, is refused.
 //  5. Correspondence: at the camera pixel containing the centre, the spot's projector centre
 //     moved to the pixel centre through the local affine map: s [a b]^-1 (pixel centre - centre).
+//     Confidence: the smallest over the window's spots of 1 - (colour distance) / 0.45.
 #pragma once
 
 #include <memory>

@@ -32,7 +32,9 @@
 // A feature at camera column x_f (sub-pixel) with projector column U_f gives the camera pixel
 // containing it, c = floor(x_f), the value U_f + slope (c + 0.5 - x_f), where slope = dU/dx is
 // the secant through the row's previous and next accepted features (or the one neighbour there
-// is); a feature with no neighbour, or a non-increasing slope, is refused.
+// is); a feature with no neighbour, or a non-increasing slope, is refused. Confidence of an edge:
+// min(1, margin / 2) (1 - cost / 0.6), margin and cost those of step 4; of a peak: the smaller of
+// its two edges'. Where two features fall in one camera pixel, the more confident one is kept.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -150,14 +150,9 @@ Score score(const DecodedMap& map, const cv::Mat& truth_u, const cv::Mat& truth_
 
 // ---- Identity capture ----
 
-struct IdentityCase {
-  PatternKind kind;
-  int width, height;
-};
-
-// Expected correspondences in an identity capture, and the largest error allowed.
-void expect_identity(PatternKind kind, int width, int height, int* decoded_out = nullptr) {
-  const PatternOptions options = small_options(width, height);
+// Decodes the generated images themselves: every correspondence right, the expected count.
+void expect_identity(PatternKind kind, const PatternOptions& options, int* decoded_out = nullptr) {
+  const int width = options.width, height = options.height;
   const auto pattern = make_pattern(kind, options);
   const PatternTraits traits = pattern->traits();
   const std::vector<cv::Mat> images = pattern->generate();
@@ -180,17 +175,22 @@ void expect_identity(PatternKind kind, int width, int height, int* decoded_out =
   // Count and accuracy per kind.
   int expected = 0;
   double tolerance = 1e-9;
-  const int stripes = width / 8;  // stripe width 8, well under the sequence length
   switch (kind) {
-    case PatternKind::kDebruijnStripes:
+    case PatternKind::kDebruijnStripes: {
+      const int stripes = static_cast<int>(debruijn_stripe_code(options).colours.size());
       expected = (stripes - 1) * height;  // one per stripe boundary per row
       break;
-    case PatternKind::kPagesDebruijn:
+    }
+    case PatternKind::kPagesDebruijn: {
+      const int stripes = static_cast<int>(pages_stripe_code(options).colours.size());
       expected = (stripes - 1 + stripes - 2) * height;  // boundaries and inner stripes' peaks
       break;
-    case PatternKind::kMarray:
-      expected = (width / 8 - 2) * (height / 8 - 2);  // every spot with a full 3 x 3 window
+    }
+    case PatternKind::kMarray: {
+      const MArray array = marray_of(options);
+      expected = (array.rows - 2) * (array.cols - 2);  // every spot with a full 3 x 3 window
       break;
+    }
     case PatternKind::kGreyRamp:
       expected = width * height;
       tolerance = width / 510.0 + 1e-9;  // half an 8-bit level
@@ -213,17 +213,53 @@ const std::vector<PatternKind> kOneShotKinds = {PatternKind::kDebruijnStripes, P
 
 TEST(OneShotIdentity, EveryKindDecodesItsOwnPattern) {
   for (PatternKind kind : kOneShotKinds) {
-    expect_identity(kind, 256, 128);
-    expect_identity(kind, 250, 97);
+    expect_identity(kind, small_options(256, 128));
+    expect_identity(kind, small_options(250, 97));
+    // Odd stripe width and spot spacing.
+    PatternOptions odd = small_options(250, 97);
+    odd.one_shot.stripe_width = 7;
+    odd.one_shot.marray_spacing = 9;
+    expect_identity(kind, odd);
   }
+}
+
+// At the default projector size the stripes carry the whole sequences (126 and 82 stripes) and
+// the M-array has 64 x 48 spots.
+TEST(OneShotIdentity, DefaultSizeUsesTheWholeCodes) {
+  PatternOptions defaults;
+  defaults.height = 64;  // rows are independent for stripes; keeps the test fast
+  expect_identity(PatternKind::kDebruijnStripes, defaults);
+  expect_identity(PatternKind::kPagesDebruijn, defaults);
+  expect_identity(PatternKind::kMarray, PatternOptions{});
+}
+
+// One spot painted in another colour: the windows holding it are no longer in the code (Hamming
+// distance 2), so its 9 windows are refused, and nothing is decoded wrongly.
+TEST(OneShotIdentity, MarrayRefusesWindowsWithAMisreadSpot) {
+  const PatternOptions options = small_options(256, 128);
+  const auto pattern = make_pattern(PatternKind::kMarray, options);
+  std::vector<cv::Mat> images = pattern->generate();
+  const MArray array = marray_of(options);
+  const int r = 5, c = 9;  // an inner spot
+  const int other = (array.at(r, c) + 1) % array.symbols;
+  const cv::Vec3b colours[4] = {{0, 0, 255}, {0, 255, 0}, {255, 0, 0}, {0, 255, 255}};  // BGR
+  cv::circle(images[0], cv::Point(c * 8 + 4, r * 8 + 4), 3, cv::Scalar(colours[other]), -1);
+  const DecodedMap map = pattern->decode(images);
+  cv::Mat truth_u(128, 256, CV_64F), truth_v(128, 256, CV_64F);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 256; ++x)
+      truth_u.at<double>(y, x) = x + 0.5, truth_v.at<double>(y, x) = y + 0.5;
+  const Score s = score(map, truth_u, truth_v, pattern->traits());
+  EXPECT_EQ(s.wrong, 0);
+  EXPECT_EQ(s.decoded, (array.rows - 2) * (array.cols - 2) - 9);
 }
 
 TEST(OneShotIdentity, PagesGivesAboutTwiceTheCorrespondencesOfDebruijnStripes) {
   int zhang = 0, pages = 0;
-  expect_identity(PatternKind::kDebruijnStripes, 256, 128, &zhang);
-  expect_identity(PatternKind::kPagesDebruijn, 256, 128, &pages);
+  expect_identity(PatternKind::kDebruijnStripes, small_options(256, 128), &zhang);
+  expect_identity(PatternKind::kPagesDebruijn, small_options(256, 128), &pages);
   ASSERT_GT(zhang, 0);
-  EXPECT_GE(static_cast<double>(pages) / zhang, 1.8);
+  EXPECT_GE(static_cast<double>(pages) / zhang, 1.8);  // 61 / 31 features per row
 }
 
 TEST(OneShotIdentity, TraitsAndDefaults) {

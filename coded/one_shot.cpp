@@ -26,14 +26,14 @@ long long power(int base, int exponent) {
   return p;
 }
 
-void check_stripes(const PatternOptions& options, int symbols, int order) {
+// The stripe width, and the sequence length (symbols^order) against the order's field.
+void check_stripes(const PatternOptions& options, int symbols, int order, const char* order_field) {
   const OneShotOptions& o = options.one_shot;
   require(o.stripe_width == 0 || o.stripe_width >= 2, "stripe_width", ">= 2 (or 0: automatic)",
           o.stripe_width);
   require(o.stripe_width <= options.width / 2, "stripe_width", "at most half the projector width",
           o.stripe_width);
-  require(power(symbols, order) <= 4096,
-          symbols == o.debruijn_symbols ? "debruijn_order" : "pages_order",
+  require(power(symbols, order) <= 4096, order_field,
           "such that the sequence has <= 4096 transitions", order);
 }
 
@@ -48,7 +48,7 @@ std::unique_ptr<Pattern> make_one_shot_pattern(PatternKind kind, const PatternOp
               o.debruijn_symbols);
       require(o.debruijn_order >= 2 && o.debruijn_order <= 6, "debruijn_order", "in 2..6",
               o.debruijn_order);
-      check_stripes(options, o.debruijn_symbols, o.debruijn_order);
+      check_stripes(options, o.debruijn_symbols, o.debruijn_order, "debruijn_order");
       return make_stripe_pattern(kind, options);
     case PatternKind::kPagesDebruijn:
       require(o.pages_hues >= 3 && o.pages_hues <= 6, "pages_hues", "in 3..6", o.pages_hues);
@@ -57,7 +57,7 @@ std::unique_ptr<Pattern> make_one_shot_pattern(PatternKind kind, const PatternOp
               "in [0.2, 0.8]", o.pages_border_level);
       require(o.stripe_width == 0 || o.stripe_width >= 4, "stripe_width",
               ">= 4 for pages_debruijn (a peak inside each stripe)", o.stripe_width);
-      check_stripes(options, o.pages_hues - 1, o.pages_order);
+      check_stripes(options, o.pages_hues - 1, o.pages_order, "pages_order");
       return make_stripe_pattern(kind, options);
     case PatternKind::kMarray:
       require(o.marray_spacing >= 6, "marray_spacing", ">= 6", o.marray_spacing);

@@ -508,6 +508,39 @@ TEST(OneShotSynthetic, RainbowNeedsTheWhiteReferenceOnAColouredSurface) {
   EXPECT_EQ(referenced.decoded_in_black, 0);
 }
 
+// The sparse kinds on the tilted plane seen at other scales (projector pixels per camera pixel
+// from 0.5 to 1.6; the camera covers the same part of the pattern). Measured (decoded, RMS):
+//   scale  debruijn_stripes  pages_debruijn  marray
+//   0.50   6488  0.044       12461  0.119    112  0.021
+//   0.75   4311  0.048        8454  0.143    111  0.031
+//   1.30   2496  0.161        4808  0.225    111  0.054
+//   1.60   2028  0.236        3444  0.346    108  0.080
+// none wrong.
+TEST(OneShotSynthetic, SparseKindsAcrossViewScales) {
+  for (double scale : {0.5, 0.75, 1.3, 1.6}) {
+    SyntheticCamera cam = tilted_plane();
+    cam.camera_to_projector = cv::Matx33d(1.02 * scale, 0.03 * scale, 4.0, -0.02 * scale, scale,
+                                          3.0, 2.0e-4 * scale, 1.0e-4 * scale, 1.0);
+    cam.size = cv::Size(static_cast<int>(250 / scale), static_cast<int>(125 / scale));
+    cam.black_columns = static_cast<int>(30 / scale);
+    PatternOptions options = small_options(256, 128);
+    options.one_shot.marray_spacing = 12;
+    const SyntheticResult zhang = decode_synthetic(PatternKind::kDebruijnStripes, options, cam);
+    const SyntheticResult pages = decode_synthetic(PatternKind::kPagesDebruijn, options, cam);
+    const SyntheticResult marray = decode_synthetic(PatternKind::kMarray, options, cam);
+    for (const auto* r : {&zhang, &pages, &marray}) {
+      EXPECT_LE(r->score.wrong_fraction(), 0.002) << "scale " << scale;
+      EXPECT_EQ(r->decoded_in_black, 0) << "scale " << scale;
+    }
+    EXPECT_GE(zhang.score.decoded, 1800) << "scale " << scale;
+    EXPECT_GE(pages.score.decoded, 1.6 * zhang.score.decoded) << "scale " << scale;
+    EXPECT_GE(marray.score.decoded, 95) << "scale " << scale;
+    EXPECT_LE(zhang.score.rms, 0.3) << "scale " << scale;
+    EXPECT_LE(pages.score.rms, 0.45) << "scale " << scale;
+    EXPECT_LE(marray.score.rms, 0.12) << "scale " << scale;
+  }
+}
+
 // ---- Bad input ----
 
 void expect_invalid(PatternKind kind, const PatternOptions& options, const std::string& field) {
@@ -532,6 +565,16 @@ TEST(OneShotBadInput, OptionsNameTheirField) {
   o = small_options(256, 128);
   o.one_shot.pages_hues = 2;
   expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_hues");
+  o = small_options(256, 128);
+  o.one_shot.pages_hues = 6;
+  o.one_shot.pages_order = 7;  // 5^7 transitions
+  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_order");
+  o = small_options(256, 128);
+  o.one_shot.stripe_width = 3;
+  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.stripe_width");
+  o = small_options(256, 128);
+  o.one_shot.marray_window = 4;
+  expect_invalid(PatternKind::kMarray, o, "one_shot.marray_window");
   o = small_options(256, 128);
   o.one_shot.pages_border_level = 0.95;
   expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_border_level");

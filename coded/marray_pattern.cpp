@@ -111,7 +111,7 @@ class MArrayPattern final : public Pattern {
     for (int i = 0; i < n; ++i) {
       const Spot& spot = spots[i];
       if (spot.colour < 0) continue;
-      // Neighbour reach: 2.5 x the nearest neighbour distance.
+      // Neighbour reach: twice the nearest neighbour's distance.
       const int closest = nearest(spot.centre, 4.0 * bucket, i);
       if (closest < 0) continue;
       const double reach = 2.0 * cv::norm(spots[closest].centre - spot.centre);
@@ -132,7 +132,7 @@ class MArrayPattern final : public Pattern {
       const cv::Point2d a = has[0] ? step[0] : -step[1];
       const cv::Point2d b = has[2] ? step[2] : -step[3];
       const double tolerance = 0.35 * std::min(cv::norm(a), cv::norm(b));
-      std::vector<int> symbols;
+      std::vector<int> symbols, members;
       double confidence = 1.0;
       bool complete = true;
       for (int dy = first; dy < first + w && complete; ++dy)
@@ -143,6 +143,11 @@ class MArrayPattern final : public Pattern {
             complete = false;
             break;
           }
+          if (std::find(members.begin(), members.end(), j) != members.end()) {
+            complete = false;  // two cells on one spot: the grid is too distorted here
+            break;
+          }
+          members.push_back(j);
           symbols.push_back(spots[j].colour);
           confidence = std::min(confidence, spots[j].colour_confidence);
         }

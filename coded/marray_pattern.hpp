@@ -18,7 +18,8 @@
 //     camera rows, within 40 degrees). For each spot, the nearest spot to its right (direction
 //     within 40 degrees of +x) and below (+y) give the local grid vectors a and b (or the
 //     opposite of the left / upper ones); each cell of the w x w window is the spot nearest to its
-//     predicted position (centre + i a + j b), within 0.35 min(|a|, |b|).
+//     predicted position (centre + i a + j b), within 0.35 min(|a|, |b|) (two cells on one spot:
+//     refused).
 //  4. Code: a complete, classified window is looked up in the array's table of window codes; a
 //     window missing a spot, with an unclassified spot, or not in the table, is refused.
 //  5. Correspondence: at the camera pixel containing the centre, the spot's projector centre

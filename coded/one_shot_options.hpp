@@ -9,8 +9,8 @@ namespace slvs::inline coded {
 struct OneShotOptions {
   // ---- Stripes (debruijn_stripes, pages_debruijn) ----
   // Stripe width in projector pixels, >= 2 (>= 4 for pages_debruijn); 0: the widest stripes for
-  // which the whole sequence
-  // (k^n transitions, k^n + 1 stripes) fits the projector width (at least 2).
+  // which the whole sequence (k^n transitions, k^n + 1 stripes) fits the projector width (at
+  // least 2).
   int stripe_width = 0;
   // debruijn_stripes: symbols of the transition alphabet (2..5; Zhang et al. use 5: the binary
   // colour changes of one or two channels, never red and green together) and the window order n

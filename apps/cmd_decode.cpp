@@ -60,21 +60,20 @@ std::vector<cv::Mat> read_frames(const std::string& dir, int count, const std::s
   }
   std::sort(found.begin(), found.end());
   if (static_cast<int>(found.size()) != count)
-    throw std::invalid_argument("--frames: pattern " + pattern + " needs " +
-                                std::to_string(count) + " frames (000.png ...), found " +
-                                std::to_string(found.size()) + " in " + dir);
+    throw std::invalid_argument("--frames: pattern " + pattern + " needs " + std::to_string(count) +
+                                " frames (000.png ...), found " + std::to_string(found.size()) +
+                                " in " + dir);
   std::vector<cv::Mat> frames;
   for (int i = 0; i < count; ++i) {
     if (found[std::size_t(i)].first != i)
-      throw std::invalid_argument("--frames: frame " + std::to_string(i) + " is missing in " +
-                                  dir + " (found " +
-                                  found[std::size_t(i)].second.filename().string() + ")");
+      throw std::invalid_argument("--frames: frame " + std::to_string(i) + " is missing in " + dir +
+                                  " (found " + found[std::size_t(i)].second.filename().string() +
+                                  ")");
     const std::string path = found[std::size_t(i)].second.string();
     cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
     if (image.empty()) throw std::invalid_argument("--frames: cannot read " + path);
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
-      throw std::invalid_argument("--frames: " + path +
-                                  " is not an 8-bit grey or colour image");
+      throw std::invalid_argument("--frames: " + path + " is not an 8-bit grey or colour image");
     frames.push_back(image);
   }
   return frames;

@@ -39,8 +39,10 @@ nlohmann::ordered_json scan_summary_json(const ScanSystem& system, const ScanRes
   j["error_png_scale_mm"] = json_number(s.has_truth ? error_scale_mm : NAN);
   j["camera_width"] = system.model_camera.width;
   j["camera_height"] = system.model_camera.height;
-  j["traits"] = {{"axes", to_string(t.axes)},           {"colour", t.colour},
-                 {"one_shot", t.one_shot},              {"dense", t.dense},
+  j["traits"] = {{"axes", to_string(t.axes)},
+                 {"colour", t.colour},
+                 {"one_shot", t.one_shot},
+                 {"dense", t.dense},
                  {"code_width_u", json_number(t.code_width_u)},
                  {"code_width_v", json_number(t.code_width_v)}};
   j["definitions"] = {
@@ -49,8 +51,9 @@ nlohmann::ordered_json scan_summary_json(const ScanSystem& system, const ScanRes
       {"wrong_codes",
        "decoded pixels not lit, or farther than one code width from the true projector "
        "coordinate, over decoded pixels"},
-      {"rms_error_mm", "3D error of the correct codes against the true surface point at the "
-                       "pixel centre"},
+      {"rms_error_mm",
+       "3D error of the correct codes against the true surface point at the "
+       "pixel centre"},
       {"seconds", "wall-clock time of generating, rendering, decoding and triangulating"}};
   return j;
 }
@@ -60,9 +63,9 @@ void write_scan_results(CommandOutputs& outputs, const ScanSystem& system, const
   const cv::Mat error_map = error_map_image(r, &scale_mm);
   outputs.write("correspondences.csv", correspondences_csv(r));
   outputs.write("points.ply", points_ply(r));
-  outputs.write("decoded.png",
-                encode_png(decoded_map_image(r, system.pattern.width, system.pattern.height),
-                           "scan"));
+  outputs.write(
+      "decoded.png",
+      encode_png(decoded_map_image(r, system.pattern.width, system.pattern.height), "scan"));
   if (r.summary.has_truth) outputs.write("error.png", encode_png(error_map, "scan"));
   outputs.write("summary.json", scan_summary_json(system, r, scale_mm).dump(2) + "\n");
   outputs.write("scenario.toml", scenario_to_toml(system.scenario));

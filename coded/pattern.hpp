@@ -23,9 +23,8 @@
 #include <string>
 #include <vector>
 
-#include <slvs/coded/one_shot_options.hpp>
-#include <slvs/coded/time_code_options.hpp>
-#include <slvs/scenario/scenario.hpp>  // PatternKind, CodedAxes (the [scan] vocabulary)
+#include <slvs/scenario/scan_options.hpp>  // TimeCodeOptions, OneShotOptions
+#include <slvs/scenario/scenario.hpp>      // PatternKind, CodedAxes (the [scan] vocabulary)
 
 namespace slvs::inline coded {
 
@@ -37,8 +36,8 @@ struct PatternOptions {
   // code. opencv_gray always codes both (as OpenCV does); one-shot patterns code what their
   // family block says.
   CodedAxes axes = CodedAxes::kColumns;
-  TimeCodeOptions time;     // time_code_options.hpp
-  OneShotOptions one_shot;  // one_shot_options.hpp
+  TimeCodeOptions time;     // scenario/scan_options.hpp
+  OneShotOptions one_shot;  // scenario/scan_options.hpp
 };
 
 // What a pattern is, for tables and for judging its decoded maps.

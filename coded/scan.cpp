@@ -15,7 +15,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-Eigen::Matrix3d rotation_deg(const Eigen::Vector3d& r) { return so3_exp<double>(r * kDegToRad); }
+Eigen::Matrix3d rotation_deg(const Eigen::Vector3d& r) {
+  return so3_exp<double>(r * kDegToRad);
+}
 
 // A checker of two reflectances as a texture: squares of `side` m on world (x_w, y_w). 32 texels
 // per square, so the bilinear blur of the renderer's texture lookup spans 1/32 of a square.
@@ -45,8 +47,8 @@ void check_reflectance(const std::string& key, const Eigen::Vector3d& k) {
 // 1 m when the axis misses it.
 double reference_distance(const PatternScene& scene) {
   const Surface<double> surface_c = pulled_back(scene.surface_world, scene.world_from_camera);
-  const RayHit<double> hit =
-      intersect(surface_c, Eigen::Vector3d(Eigen::Vector3d::Zero()), Eigen::Vector3d(Eigen::Vector3d::UnitZ()));
+  const RayHit<double> hit = intersect(surface_c, Eigen::Vector3d(Eigen::Vector3d::Zero()),
+                                       Eigen::Vector3d(Eigen::Vector3d::UnitZ()));
   if (hit.status != RayHitStatus::kHit) return 1.0;
   return (Eigen::Vector3d(0.0, 0.0, hit.mu) - scene.projector.centre()).norm();
 }
@@ -84,8 +86,8 @@ void triangulate_and_judge(const ScanSystem& system, const Pattern& pattern, Sca
       c.true_u = c.true_v = kNaN;
       c.error_mm = kNaN;
       if (has_truth) {
-        c.lit = r.truth.light.at<std::uint8_t>(row, col) ==
-                static_cast<std::uint8_t>(PixelLight::kLit);
+        c.lit =
+            r.truth.light.at<std::uint8_t>(row, col) == static_cast<std::uint8_t>(PixelLight::kLit);
         if (c.lit) {
           c.true_u = r.truth.u.at<double>(row, col);
           c.true_v = r.truth.v.at<double>(row, col);
@@ -125,6 +127,42 @@ void triangulate_and_judge(const ScanSystem& system, const Pattern& pattern, Sca
   }
 }
 
+// Runs f, rewriting the library's option names in its std::invalid_argument into the scenario's
+// keys: the pattern options are the [scan] keys of the same names ("time.period" is
+// scan.period), the decoders' calibration comes from scan.crosstalk and scan.gamma, the render
+// options from [scan].
+template <class F>
+auto with_scan_keys(F&& f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    std::string message = e.what();
+    static const std::pair<const char*, const char*> kKeys[] = {
+        {"time.crosstalk", "scan.crosstalk"},
+        {"time.projector_gamma", "scan.gamma"},
+        {"one_shot.gamma", "scan.gamma"},
+        {"time.", "scan."},
+        {"one_shot.", "scan."},
+        {"pattern_render.projector_blur_sigma", "scan.projector_blur"},
+        {"pattern_render.blur_sigma", "scan.camera_blur"},
+        {"pattern_render.projector_gamma", "scan.gamma"},
+        {"pattern_render: the projector does not see the surface",
+         "projector: the projector does not light any part of the surface the camera sees "
+         "(projector.position, projector.rotation_deg, task.initial_position)"},
+        {"pattern_render.", "scan."}};
+    for (const auto& [library, key] : kKeys)
+      if (message.rfind(library, 0) == 0) {
+        message = key + message.substr(std::string(library).size());
+        break;
+      }
+    throw std::invalid_argument(message);
+  }
+}
+
+std::unique_ptr<Pattern> pattern_of_scan(PatternKind kind, const PatternOptions& options) {
+  return with_scan_keys([&] { return make_pattern(kind, options); });
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -157,7 +195,8 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   sys.model_projector = projector_from(scenario.projector);
   sys.truth.camera = sys.model_camera;
   sys.truth.camera.fx *= scenario.errors.fx_scale, sys.truth.camera.fy *= scenario.errors.fy_scale;
-  sys.truth.camera.u0 += scenario.errors.u0_offset, sys.truth.camera.v0 += scenario.errors.v0_offset;
+  sys.truth.camera.u0 += scenario.errors.u0_offset,
+      sys.truth.camera.v0 += scenario.errors.v0_offset;
   sys.truth.projector = true_projector_from(scenario.projector, scenario.errors);
   sys.truth.world_from_camera = pose_from_position_rotation_deg<double>(
       scenario.task.initial_position, scenario.task.initial_rotation_deg);
@@ -166,10 +205,13 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   sys.pattern.width = scenario.projector.width;
   sys.pattern.height = scenario.projector.height;
   sys.pattern.axes = scan.axes;
-  // The nominal radiometric calibration the colour decoders use (the truth renders with it too:
-  // a calibrated system).
+  sys.pattern.time = scan.time;
+  sys.pattern.one_shot = scan.one_shot;
+  // The decoders' radiometric calibration is the radiometry the scene renders with (a calibrated
+  // projector-camera pair); the direct codes take one gamma, the channels' mean.
   for (int i = 0; i < 9; ++i) sys.pattern.time.crosstalk[i] = scan.crosstalk(i / 3, i % 3);
   for (int i = 0; i < 3; ++i) sys.pattern.time.projector_gamma[i] = scan.gamma(i);
+  sys.pattern.one_shot.gamma = scan.gamma.mean();
 
   PatternRenderOptions& ro = sys.render;
   ro.supersampling = scan.supersampling;
@@ -191,9 +233,9 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   ro.electrons_per_grey = scan.electrons_per_grey;
   ro.seed = static_cast<std::uint64_t>(scan.seed);
   ro.reference_distance = reference_distance(sys.truth);
-  validate_pattern_render_options(ro);
+  with_scan_keys([&] { validate_pattern_render_options(ro); });
 
-  const std::unique_ptr<Pattern> pattern = make_pattern(scan.pattern, sys.pattern);
+  const std::unique_ptr<Pattern> pattern = pattern_of_scan(scan.pattern, sys.pattern);
   if (pattern->traits().colour && scan.camera == ScanCamera::kGrey)
     throw std::invalid_argument(std::string("scan.camera: pattern \"") + to_string(scan.pattern) +
                                 "\" is a colour pattern and needs camera = \"colour\"");
@@ -202,10 +244,12 @@ ScanSystem build_scan_system(const Scenario& scenario) {
 
 ScanResult run_scan(const ScanSystem& system) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<Pattern> pattern = make_pattern(system.scenario.scan.pattern, system.pattern);
+  const std::unique_ptr<Pattern> pattern =
+      pattern_of_scan(system.scenario.scan.pattern, system.pattern);
   ScanResult r;
   r.patterns = pattern->generate();
-  const PatternRenderer renderer(system.truth, system.render);
+  const PatternRenderer renderer =
+      with_scan_keys([&] { return PatternRenderer(system.truth, system.render); });
   r.frames = renderer.render(r.patterns);
   r.truth = renderer.truth();
   const auto t1 = std::chrono::steady_clock::now();
@@ -222,7 +266,8 @@ ScanResult run_scan(const ScanSystem& system) {
 
 ScanResult decode_frames(const ScanSystem& system, std::vector<cv::Mat> frames) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<Pattern> pattern = make_pattern(system.scenario.scan.pattern, system.pattern);
+  const std::unique_ptr<Pattern> pattern =
+      pattern_of_scan(system.scenario.scan.pattern, system.pattern);
   ScanResult r;
   for (const cv::Mat& f : frames)
     if (!f.empty() && (f.cols != system.model_camera.width || f.rows != system.model_camera.height))

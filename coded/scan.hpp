@@ -33,11 +33,11 @@ namespace slvs::inline coded {
 // Everything a scan needs, from a scenario.
 struct ScanSystem {
   Scenario scenario;
-  PatternScene truth;                    // true camera, true projector, camera pose, surface
-  PinholeCamera<double> model_camera;    // nominal: decoding and triangulation
-  Projector<double> model_projector;     // nominal
-  PatternOptions pattern;                // the [projector] size, [scan] axes and options
-  PatternRenderOptions render;           // the [scan] radiometry
+  PatternScene truth;                  // true camera, true projector, camera pose, surface
+  PinholeCamera<double> model_camera;  // nominal: decoding and triangulation
+  Projector<double> model_projector;   // nominal
+  PatternOptions pattern;              // the [projector] size, [scan] axes and options
+  PatternRenderOptions render;         // the [scan] radiometry
 };
 
 // The [projector] table as a Projector (nominal) and with the [errors] applied (truth).
@@ -54,7 +54,7 @@ struct ScanCorrespondence {
   int cam_col = 0, cam_row = 0;  // camera pixel indices (centre at + 0.5)
   double u = 0.0, v = 0.0;       // decoded projector coordinates (v NaN when rows are not coded)
   double confidence = 0.0;
-  bool triangulated = false;                    // the nominal models gave a point
+  bool triangulated = false;                        // the nominal models gave a point
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // camera frame, m
   // Ground truth (scan only; NaN / false for decode).
   double true_u = 0.0, true_v = 0.0;
@@ -67,9 +67,9 @@ struct ScanSummary {
   PatternKind pattern = PatternKind::kGray;
   int frames = 0;
   int projector_width = 0, projector_height = 0;
-  long decoded = 0;      // camera pixels with a decoded code
-  long points = 0;       // triangulated points
-  long lit_pixels = 0;   // camera pixel centres the projector lights (truth)
+  long decoded = 0;          // camera pixels with a decoded code
+  long points = 0;           // triangulated points
+  long lit_pixels = 0;       // camera pixel centres the projector lights (truth)
   double coverage = 0.0;     // points / lit_pixels
   double wrong_codes = 0.0;  // fraction of decoded pixels with a wrong code
   long wrong = 0;
@@ -85,7 +85,7 @@ struct ScanResult {
   std::vector<cv::Mat> frames;    // captured camera frames, same order
   DecodedMap decoded;
   std::vector<ScanCorrespondence> correspondences;  // row-major over the camera pixels
-  PatternTruth truth;  // empty for decode_frames
+  PatternTruth truth;                               // empty for decode_frames
   ScanSummary summary;
 };
 

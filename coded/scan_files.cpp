@@ -13,7 +13,9 @@
 namespace slvs::inline coded {
 namespace {
 
-std::string cell(double v) { return std::isfinite(v) ? format_number(v) : std::string(); }
+std::string cell(double v) {
+  return std::isfinite(v) ? format_number(v) : std::string();
+}
 
 // Hue-like colour of t in [0, 1] (OpenCV's TURBO colour map), BGR.
 cv::Vec3b colour_of(double t) {
@@ -26,8 +28,8 @@ cv::Vec3b colour_of(double t) {
 }  // namespace
 
 std::string correspondences_csv(const ScanResult& r) {
-  std::vector<std::string> columns = {"cam_col", "cam_row", "proj_col", "proj_row",
-                                      "confidence", "x", "y", "z"};
+  std::vector<std::string> columns = {"cam_col",    "cam_row", "proj_col", "proj_row",
+                                      "confidence", "x",       "y",        "z"};
   const bool truth = r.summary.has_truth;
   if (truth)
     for (const char* c : {"true_proj_col", "true_proj_row", "error_mm", "wrong_code"})

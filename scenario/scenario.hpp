@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <slvs/model/enum_names.hpp>
+#include <slvs/scenario/scan_options.hpp>
 
 namespace slvs::inline scenario {
 
@@ -246,10 +247,14 @@ struct ProjectorConfig {
 };
 
 enum class ScanCamera { kColour, kGrey };
-constexpr auto names_of(ScanCamera) { return names_in_order<ScanCamera>({"colour", "grey"}); }
+constexpr auto names_of(ScanCamera) {
+  return names_in_order<ScanCamera>({"colour", "grey"});
+}
 
 enum class AlbedoMap { kUniform, kChecker };
-constexpr auto names_of(AlbedoMap) { return names_in_order<AlbedoMap>({"uniform", "checker"}); }
+constexpr auto names_of(AlbedoMap) {
+  return names_in_order<AlbedoMap>({"uniform", "checker"});
+}
 
 // A scan: the pattern, and the radiometry of the survey's model C = A K P(c) + C0 per camera pixel
 // (A crosstalk, K per-channel reflectance, P the projector's response c -> gain (c/255)^gamma,
@@ -272,6 +277,9 @@ struct ScanConfig {
   double read_noise = 1.0;
   double electrons_per_grey = 40.0;
   long seed = 1;
+  // The patterns' own options (scenario/scan_options.hpp), keys of [scan] of the same names.
+  TimeCodeOptions time;
+  OneShotOptions one_shot;
 };
 
 struct Scenario {

@@ -80,6 +80,22 @@ FieldSpec field(std::string_view name, FieldRule rule, std::string_view unit, st
   return f;
 }
 
+// A field of a struct member of the section (Outer: section -> struct, Inner: struct -> field),
+// read and written as a key of the section itself.
+template <auto Outer, auto Inner>
+FieldSpec nested_field(std::string_view name, FieldRule rule, std::string_view unit,
+                       std::string_view doc, std::string_view used_by = "") {
+  using OuterTraits = MemberTraits<decltype(Outer)>;
+  using InnerTraits = MemberTraits<decltype(Inner)>;
+  FieldSpec f = field<Inner>(name, rule, unit, doc, used_by);
+  f.ref = [](void* owner) {
+    auto& inner = static_cast<typename OuterTraits::owner*>(owner)->*Outer;
+    return ref_to(&(inner.*Inner));
+  };
+  static_assert(std::is_same_v<typename OuterTraits::type, typename InnerTraits::owner>);
+  return f;
+}
+
 // An array of tables: a std::vector member whose elements are the entries.
 template <auto Member>
 FieldSpec tables(std::string_view name, const TableSpec* entry, std::string_view doc) {
@@ -408,10 +424,98 @@ std::vector<TableSpec> make_schema() {
         field<&ScanConfig::electrons_per_grey>(
             "electrons_per_grey", R::kNonNegative, "",
             "Shot noise: variance grey / this (0 = no shot noise), >= 0"),
-        field<&ScanConfig::seed>("seed", R::kNone, "", "Noise seed (frame f of seed s: its own "
-                                                       "stream)")},
+        field<&ScanConfig::seed>("seed", R::kNone, "",
+                                 "Noise seed (frame f of seed s: its own "
+                                 "stream)"),
+        // Time-multiplexed patterns (coded/time_code.hpp).
+        nested_field<&ScanConfig::time, &TimeCodeOptions::bits>(
+            "bits", R::kNone, "",
+            "Bits per coded axis, 0 = full resolution; b > 0: stripes of 2^(full - b) projector "
+            "pixels",
+            "binary, gray"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::inverse>(
+            "inverse", R::kNone, "", "Each code frame followed by its inverse (robust bits)",
+            "binary, gray, gray_phase_shift, line_shift"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::edges>(
+            "edges", R::kNone, "",
+            "Sub-pixel stripe edges (Trobina): `\"none\"`, `\"positive_negative\"` (needs "
+            "`inverse`), `\"threshold\"`",
+            "binary, gray"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::min_contrast>(
+            "min_contrast", R::kNone, "grey", "White - black below this: shadow, not decoded",
+            "time-multiplexed"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::min_margin>(
+            "min_margin", R::kNone, "",
+            "A bit closer to its threshold than this fraction of half the contrast: refused, in "
+            "[0, 1)",
+            "time-multiplexed"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::levels>(
+            "levels", R::kNone, "", "Levels per colour channel (levels^3 colours), >= 2",
+            "nary_gray"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::period>(
+            "period", R::kNone, "px", "Phase period / line spacing, projector pixels, even, >= 4",
+            "gray_phase_shift, line_shift"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::phase_steps>(
+            "phase_steps", R::kNone, "", "Phase steps N, >= 3", "gray_phase_shift"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::min_modulation>(
+            "min_modulation", R::kNone, "", "Modulation B / A below this: refused, in (0, 1]",
+            "gray_phase_shift"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::line_step>(
+            "line_step", R::kNone, "px", "Line width and shift per frame, divides `period`",
+            "line_shift"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::opencv_black_threshold>(
+            "opencv_black_threshold", R::kNone, "grey",
+            "Shadow mask: `\\|white - black\\|` must exceed it (OpenCV's default 40)",
+            "opencv_gray"),
+        nested_field<&ScanConfig::time, &TimeCodeOptions::opencv_white_threshold>(
+            "opencv_white_threshold", R::kNone, "grey",
+            "A bit is invalid when `\\|pattern - inverse\\|` is below it (OpenCV's default 5)",
+            "opencv_gray"),
+        // One-shot patterns and direct codes (coded/one_shot.hpp).
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::stripe_width>(
+            "stripe_width", R::kNone, "px",
+            "Stripe width, projector pixels, >= 2; 0 = the widest that fits the whole sequence",
+            "debruijn_stripes, pages_debruijn"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::debruijn_symbols>(
+            "debruijn_symbols", R::kNone, "", "Transition symbols k, 2..5", "debruijn_stripes"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::debruijn_order>(
+            "debruijn_order", R::kNone, "", "Window order n, 2..6, k^n <= 4096",
+            "debruijn_stripes"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::pages_hues>(
+            "pages_hues", R::kNone, "", "Stripe hues, 3..6", "pages_debruijn"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::pages_order>(
+            "pages_order", R::kNone, "", "Order of the De Bruijn sequence of hue steps",
+            "pages_debruijn"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::pages_border_level>(
+            "pages_border_level", R::kNone, "",
+            "Stripe luminance at its borders relative to its centre, 0.2..0.8", "pages_debruijn"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_spacing>(
+            "marray_spacing", R::kNone, "px", "Spot pitch, projector pixels, >= 6", "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_colours>(
+            "marray_colours", R::kNone, "", "Spot colours, 2..6", "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_window>(
+            "marray_window", R::kNone, "", "Window side, 2..3", "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_min_distance>(
+            "marray_min_distance", R::kNone, "", "Hamming distance between any two windows, 1..2",
+            "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_spot_radius>(
+            "marray_spot_radius", R::kNone, "px",
+            "Spot radius, projector pixels; 0 = 0.3 x spacing", "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::marray_seed>(
+            "marray_seed", R::kNone, "", "Seed of the M-array search", "marray"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::grey_ramp_black_frame>(
+            "grey_ramp_black_frame", R::kNone, "", "A third, black frame removes ambient light",
+            "grey_ramp"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::rainbow_white_reference>(
+            "rainbow_white_reference", R::kNone, "",
+            "A second, white frame cancels the surface colour", "rainbow"),
+        nested_field<&ScanConfig::one_shot, &OneShotOptions::min_signal>(
+            "min_signal", R::kNone, "grey", "Signal below this: not decoded, 1..254",
+            "one-shot, direct")},
        "Each camera pixel reads `C = A K P(c) + C0` (the survey's radiometric model), then blur, "
-       "noise,\n8-bit quantisation. See docs/coded_light.md."});
+       "noise,\n8-bit quantisation. The patterns' own options follow (their ranges are checked "
+       "when the pattern is\nbuilt); \"Used by\" names the patterns that read them. See "
+       "docs/coded_light.md."});
   return t;
 }
 

@@ -61,8 +61,8 @@ struct DepthRef {
 
 // One field of one scenario (pointers into it).
 using FieldRef =
-    std::variant<std::string*, EnumRef, int*, long*, bool*, double*, Eigen::Vector2d*, Eigen::Vector3d*,
-                 Eigen::Matrix3d*, std::optional<Eigen::Vector3d>*, DepthRef>;
+    std::variant<std::string*, EnumRef, int*, long*, bool*, double*, Eigen::Vector2d*,
+                 Eigen::Vector3d*, Eigen::Matrix3d*, std::optional<Eigen::Vector3d>*, DepthRef>;
 
 struct TableSpec;
 

@@ -4,9 +4,8 @@
 // camera pixel), Gaussian blur sigma 0.7 px, reflectance 0.8, ambient 10 and Gaussian noise
 // sigma 2 grey levels (seeded), captured untimed.
 //   BM_Decode/<kind>            Pattern::decode on that kind's frames (default options, both
-//                               axes), for every kind make_pattern can build (kinds whose
-//                               factory says "not built yet" are skipped, so they appear once
-//                               they land). Counters: pixels_per_s (camera pixels), decoded
+//                               axes), for every kind. Counters: pixels_per_s (camera pixels),
+//                               decoded
 //                               (fraction of the camera pixels decoded), vs_opencv (OpenCV
 //                               baseline processor time / ours, both measured in this run).
 //   BM_OpencvGrayCodeBaseline   baseline: OpenCV's GrayCodePattern on the opencv_gray frames:
@@ -166,17 +165,10 @@ void BM_Decode(benchmark::State& state, PatternKind kind) {
 const bool registered = [] {
   benchmark::RegisterBenchmark("BM_OpencvGrayCodeBaseline", BM_OpencvGrayCodeBaseline)
       ->Unit(benchmark::kMillisecond);
-  for (PatternKind kind : all_pattern_kinds()) {
-    try {
-      make_pattern(kind, options());
-    } catch (const std::invalid_argument& e) {
-      if (std::string(e.what()).find("not built yet") != std::string::npos) continue;
-      throw;
-    }
+  for (PatternKind kind : all_pattern_kinds())
     benchmark::RegisterBenchmark((std::string("BM_Decode/") + to_string(kind)).c_str(), BM_Decode,
                                  kind)
         ->Unit(benchmark::kMillisecond);
-  }
   return true;
 }();
 

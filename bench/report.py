@@ -19,7 +19,7 @@ import sys
 PROGRAMS = ("bench_features", "bench_control", "bench_trajectory")
 # Programs reported generically (one table each: time per iteration and every counter), in this
 # order when their JSON is present: detection, basins, layouts, certification.
-EXTRA_PROGRAMS = ("bench_detect", "bench_basin", "bench_layout", "bench_certify")
+EXTRA_PROGRAMS = ("bench_detect", "bench_basin", "bench_layout", "bench_certify", "bench_coded")
 LASER_SETS = ("plane3d", "points", "points_combination", "area_angles", "decoupled", "robust")
 TO_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
 

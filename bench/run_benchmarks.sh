@@ -5,7 +5,7 @@
 #   bench/run_benchmarks.sh [BUILD_DIR [OUTPUT_DIR]] [-- extra Google Benchmark flags]
 #
 # BUILD_DIR defaults to <repo>/build, OUTPUT_DIR to <repo>/results/bench. Writes
-# OUTPUT_DIR/bench_{features,control,trajectory}.json (and bench_{detect,basin,layout,certify}.json
+# OUTPUT_DIR/bench_{features,control,trajectory}.json (and bench_{detect,basin,layout,certify,coded}.json
 # when those programs are built) and OUTPUT_DIR/report.md, and prints the
 # report. Extra flags after "--" go to every program (e.g. --benchmark_repetitions=5; the report
 # then uses the medians). Exit status: 0, or 1 if a program or a benchmark failed.
@@ -23,7 +23,7 @@ extra=("$@")
 python=/usr/bin/python3
 programs=(bench_features bench_control bench_trajectory)
 # Reported generically when built (report.py EXTRA_PROGRAMS).
-for p in bench_detect bench_basin bench_layout bench_certify; do
+for p in bench_detect bench_basin bench_layout bench_certify bench_coded; do
   if [[ -x "$build_dir/bench/$p" ]]; then programs+=("$p"); fi
 done
 for p in "${programs[@]:0:3}"; do

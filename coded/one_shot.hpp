@@ -1,6 +1,6 @@
 // One-shot patterns (debruijn_stripes, marray, pages_debruijn: stripe_patterns.hpp,
 // marray_pattern.hpp) and direct codes (grey_ramp, rainbow: direct_code.hpp). Their options are
-// OneShotOptions (one_shot_options.hpp).
+// OneShotOptions (scenario/scan_options.hpp; the [scan] keys of the same names).
 #pragma once
 
 #include <memory>

@@ -1,5 +1,6 @@
 // Time-multiplexed patterns: binary, gray, nary_gray, gray_phase_shift, line_shift, opencv_gray.
-// Options: TimeCodeOptions (time_code_options.hpp). Coordinates and refusals: pattern.hpp.
+// Options: TimeCodeOptions (scenario/scan_options.hpp; the [scan] keys of the same names).
+// Coordinates and refusals: pattern.hpp.
 //
 // Frame orders (every kind but opencv_gray): a white frame (255) and a black frame (0) first
 // (shadow mask: white - black < min_contrast is refused; per-pixel threshold (white + black) / 2;

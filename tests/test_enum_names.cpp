@@ -11,6 +11,8 @@
 #include <slvs/analysis/equilibrium.hpp>
 #include <slvs/analysis/layout.hpp>
 #include <slvs/analysis/stability.hpp>
+#include <slvs/coded/pattern_render.hpp>
+#include <slvs/coded/triangulate.hpp>
 #include <slvs/analysis/sweep.hpp>
 #include <slvs/model/spot.hpp>
 #include <slvs/scenario/scenario.hpp>
@@ -32,7 +34,9 @@ using NamedEnums =
                      SimulationMode, StopReason, PlantKind, EquilibriumKind, EquilibriumMethod,
                      StabilityVerdict, StabilityModel, SweepOutcome, BasinClass, LayoutObjective,
                      LayoutStartKind, DetectionStatus, BlobRejection, BoxVerdict, EquilibriumProof,
-                     CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter, PChoice>;
+                     CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter, PChoice,
+                     PatternKind, CodedAxes, ScanCamera, AlbedoMap, EdgeMethod, PixelLight,
+                     TriangulationStatus, ProjectorAxis>;
 TYPED_TEST_SUITE(EnumNames, NamedEnums);
 
 TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {
@@ -72,6 +76,12 @@ TEST(EnumNames, NamesAreTheWrittenOnes) {
   EXPECT_EQ(enum_names<SurfaceType>(),
             "plane, sphere, elliptic_cylinder, hyperbolic_cylinder, quadric");
   EXPECT_FALSE(enum_from_string<SurfaceType>("Plane").has_value());  // case-sensitive
+  // The pattern names of [scan] and slvs scan --pattern (docs/coded_light.md).
+  EXPECT_EQ(enum_names<PatternKind>(),
+            "binary, gray, nary_gray, gray_phase_shift, line_shift, opencv_gray, "
+            "debruijn_stripes, marray, grey_ramp, rainbow, pages_debruijn");
+  EXPECT_STREQ(to_string(EdgeMethod::kPositiveNegative), "positive_negative");
+  EXPECT_STREQ(to_string(PixelLight::kOutsideProjector), "outside_projector");
 }
 
 }  // namespace

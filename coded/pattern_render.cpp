@@ -1,5 +1,7 @@
 #include <slvs/coded/pattern_render.hpp>
 
+#include <slvs/vision/frame_noise.hpp>
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -36,42 +38,6 @@ void require(bool ok, const std::string& field, const std::string& rule, const s
 bool finite_non_negative(double v) {
   return std::isfinite(v) && v >= 0.0;
 }
-
-// SplitMix64 finaliser: decorrelates (seed, frame) pairs.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-// Standard normal deviates by Marsaglia's polar method on 53-bit uniforms: the same numbers on
-// every standard library (std::normal_distribution is implementation-defined), no trigonometry.
-class NormalDeviates {
- public:
-  explicit NormalDeviates(std::uint64_t seed) : rng_(seed) {}
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    for (;;) {
-      const double a = 2.0 * uniform() - 1.0, b = 2.0 * uniform() - 1.0;
-      const double s = a * a + b * b;
-      if (s >= 1.0 || s == 0.0) continue;
-      const double m = std::sqrt(-2.0 * std::log(s) / s);
-      spare_ = b * m;
-      has_spare_ = true;
-      return a * m;
-    }
-  }
-
- private:
-  double uniform() { return double(rng_() >> 11) * 0x1.0p-53; }
-  std::mt19937_64 rng_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
 
 // What a camera ray (from the camera centre, unit direction) sees.
 struct RayGeometry {
@@ -339,21 +305,8 @@ cv::Mat PatternRenderer::render(const cv::Mat& pattern, std::uint64_t frame_inde
   }
 
   // Noise, quantisation.
-  NormalDeviates normal(mix(o.seed ^ mix(frame_index + 0x5851F42D4C957F2Dull)));
-  const double read2 = o.read_noise * o.read_noise;
-  const double shot = o.electrons_per_grey > 0.0 ? 1.0 / o.electrons_per_grey : 0.0;
-  const bool noisy = read2 > 0.0 || shot > 0.0;
-  const int channels = colour ? 3 : 1;
-  cv::Mat frame(H, W, colour ? CV_8UC3 : CV_8UC1);
-  for (int j = 0; j < H; ++j) {
-    const float* in = value.ptr<float>(j);
-    std::uint8_t* out = frame.ptr<std::uint8_t>(j);
-    for (int i = 0; i < W * channels; ++i) {
-      double g = in[i];
-      if (noisy) g += std::sqrt(read2 + shot * std::max(g, 0.0)) * normal();
-      out[i] = static_cast<std::uint8_t>(std::clamp(g, 0.0, 255.0) + 0.5);  // rounds
-    }
-  }
+  const cv::Mat frame =
+      expose_with_noise(value, 1.0, o.read_noise, o.electrons_per_grey, o.seed, frame_index);
   return frame;
 }
 

@@ -35,7 +35,7 @@
 // projector coordinates where lit, and what the pixel sees (PixelLight).
 //
 // Deterministic: frame f of a renderer with seed s draws its noise from std::mt19937_64 seeded
-// with a hash of (s, f) (polar-method deviates, the same on every standard library).
+// with a hash of (s, f), turned into normals by vision/frame_noise.hpp (the laser renderer's noise).
 #pragma once
 
 #include <Eigen/Core>

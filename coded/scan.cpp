@@ -167,6 +167,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Decodes r.frames, triangulates and judges, and fills the summary but its total time.
+void decode_and_judge(const ScanSystem& system, const Pattern& pattern, ScanResult& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  r.decoded = pattern.decode(r.frames);
+  r.summary.decode_seconds = seconds_since(t0);
+  triangulate_and_judge(system, pattern, r);
+  r.summary.pattern = system.scenario.scan.pattern;
+  r.summary.frames = static_cast<int>(r.frames.size());
+  r.summary.projector_width = system.pattern.width;
+  r.summary.projector_height = system.pattern.height;
+}
+
 }  // namespace
 
 Projector<double> projector_from(const ProjectorConfig& c) {
@@ -252,14 +264,7 @@ ScanResult run_scan(const ScanSystem& system) {
       with_scan_keys([&] { return PatternRenderer(system.truth, system.render); });
   r.frames = renderer.render(r.patterns);
   r.truth = renderer.truth();
-  const auto t1 = std::chrono::steady_clock::now();
-  r.decoded = pattern->decode(r.frames);
-  r.summary.decode_seconds = seconds_since(t1);
-  triangulate_and_judge(system, *pattern, r);
-  r.summary.pattern = system.scenario.scan.pattern;
-  r.summary.frames = static_cast<int>(r.frames.size());
-  r.summary.projector_width = system.pattern.width;
-  r.summary.projector_height = system.pattern.height;
+  decode_and_judge(system, *pattern, r);
   r.summary.seconds = seconds_since(t0);
   return r;
 }
@@ -276,13 +281,7 @@ ScanResult decode_frames(const ScanSystem& system, std::vector<cv::Mat> frames) 
                                   std::to_string(system.model_camera.width) + "x" +
                                   std::to_string(system.model_camera.height));
   r.frames = std::move(frames);
-  r.decoded = pattern->decode(r.frames);
-  r.summary.decode_seconds = seconds_since(t0);
-  triangulate_and_judge(system, *pattern, r);
-  r.summary.pattern = system.scenario.scan.pattern;
-  r.summary.frames = static_cast<int>(r.frames.size());
-  r.summary.projector_width = system.pattern.width;
-  r.summary.projector_height = system.pattern.height;
+  decode_and_judge(system, *pattern, r);
   r.summary.seconds = seconds_since(t0);
   return r;
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <regex>
 #include <stdexcept>
 
 #include <slvs/coded/triangulate.hpp>
@@ -138,11 +139,6 @@ auto with_scan_keys(F&& f) {
   } catch (const std::invalid_argument& e) {
     std::string message = e.what();
     static const std::pair<const char*, const char*> kKeys[] = {
-        {"time.crosstalk", "scan.crosstalk"},
-        {"time.projector_gamma", "scan.gamma"},
-        {"one_shot.gamma", "scan.gamma"},
-        {"time.", "scan."},
-        {"one_shot.", "scan."},
         {"pattern_render.projector_blur_sigma", "scan.projector_blur"},
         {"pattern_render.blur_sigma", "scan.camera_blur"},
         {"pattern_render.projector_gamma", "scan.gamma"},
@@ -155,6 +151,12 @@ auto with_scan_keys(F&& f) {
         message = key + message.substr(std::string(library).size());
         break;
       }
+    // Pattern options anywhere in the message: time.<name> and one_shot.<name> are scan.<name>,
+    // the calibration is scan.crosstalk and scan.gamma.
+    static const std::regex kCalibration(R"(\b(time\.projector_gamma|one_shot\.gamma)\b)");
+    static const std::regex kOption(R"(\b(time|one_shot)\.([a-z_]+))");
+    message = std::regex_replace(message, kCalibration, "scan.gamma");
+    message = std::regex_replace(message, kOption, "scan.$2");
     throw std::invalid_argument(message);
   }
 }

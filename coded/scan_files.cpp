@@ -18,11 +18,16 @@ std::string cell(double v) {
 }
 
 // Hue-like colour of t in [0, 1] (OpenCV's TURBO colour map), BGR.
+// OpenCV's turbo colour map, built once: applyColorMap builds its table on every call, which
+// took about a minute per 640 x 480 image when called per pixel.
 cv::Vec3b colour_of(double t) {
-  cv::Mat in(1, 1, CV_8UC1, cv::Scalar(std::clamp(t, 0.0, 1.0) * 255.0));
-  cv::Mat out;
-  cv::applyColorMap(in, out, cv::COLORMAP_TURBO);
-  return out.at<cv::Vec3b>(0, 0);
+  static const cv::Mat table = [] {
+    cv::Mat ramp(1, 256, CV_8UC1), colours;
+    for (int i = 0; i < 256; ++i) ramp.at<uchar>(0, i) = uchar(i);
+    cv::applyColorMap(ramp, colours, cv::COLORMAP_TURBO);
+    return colours;
+  }();
+  return table.at<cv::Vec3b>(0, cv::saturate_cast<uchar>(std::clamp(t, 0.0, 1.0) * 255.0));
 }
 
 }  // namespace

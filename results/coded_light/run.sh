@@ -18,7 +18,8 @@
 #             projector px, and at widths 8 and 12 under read noise 1, 3, 6, 10;
 #   diagnose: pages_debruijn at widths 8, 12, 16 with scan.min_signal = 5 (the peak threshold,
 #             README.md "pages_debruijn against debruijn_stripes"); grey_ramp with its black
-#             frame and without ambient light, rainbow with its white reference (plane, albedo).
+#             frame and without ambient light, rainbow with its white reference (plane, albedo,
+#             albedo without ambient light).
 # Keeps runs/<id>/summary.json and scenario.toml (the run's full scenario) here (small); writes comparison.csv, comparison.md,
 # pages_vs_debruijn.csv, features.csv, offsets.csv and the PNGs.
 set -euo pipefail
@@ -91,6 +92,8 @@ scan diagnose-plane-white_reference-rainbow "$plane" rainbow \
   --set 'scan.rainbow_white_reference=true'
 scan diagnose-albedo-white_reference-rainbow "$plane" rainbow "${albedo[@]}" \
   --set 'scan.rainbow_white_reference=true'
+scan diagnose-albedo-white_reference-ambient0-rainbow "$plane" rainbow "${albedo[@]}" \
+  --set 'scan.rainbow_white_reference=true' --set 'scan.ambient=[0.0, 0.0, 0.0]'
 
 rm -rf "$here/runs"
 mv "$here/runs.new" "$here/runs"

@@ -6,7 +6,8 @@ RUNS_DIR/<id>/summary.json and scenario.toml (slvs scan) for the ids run.sh make
 pages-width<w>-<pattern>, pages-width<w>-noise<n>-<pattern>,
 diagnose-width<w>-min_signal5-<pattern>. Writes OUT_DIR/comparison.csv (one row per pattern x
 condition), OUT_DIR/comparison.md (a table per condition, and the pages_debruijn sweeps) and
-OUT_DIR/pages_vs_debruijn.csv.
+OUT_DIR/pages_vs_debruijn.csv, and puts the plane table into OUT_DIR/README.md between its
+markers.
 """
 
 import csv
@@ -178,8 +179,9 @@ def main():
     md += ["", "## Direct codes: what limits them (diagnosis)", "",
            "Column offset u - u_true (projector px) over the lit decoded pixels: mean (bias) and "
            "standard deviation.", "",
-           "| run | frames | points | wrong | RMS (mm) | mean offset (px) | sd offset (px) |",
-           "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+           "| run | frames | points | coverage | wrong | RMS (mm) | mean offset (px) "
+           "| sd offset (px) |",
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for run_id, text in (("plane-grey_ramp", "grey_ramp, plane"),
                          ("diagnose-plane-black_frame-grey_ramp", "grey_ramp + black frame, plane"),
                          ("diagnose-plane-ambient0-grey_ramp", "grey_ramp, plane, no ambient light"),
@@ -189,14 +191,31 @@ def main():
                           "rainbow + white reference, plane"),
                          ("albedo-rainbow", "rainbow, albedo"),
                          ("diagnose-albedo-white_reference-rainbow",
-                          "rainbow + white reference, albedo")):
+                          "rainbow + white reference, albedo"),
+                         ("diagnose-albedo-white_reference-ambient0-rainbow",
+                          "rainbow + white reference, albedo, no ambient light")):
         s, o = load(runs, run_id), offsets[run_id]
-        md.append(f"| {text} | {s['frames']} | {s['points']} | {100 * s['wrong_codes']:.2f} % "
+        md.append(f"| {text} | {s['frames']} | {s['points']} | {fmt(s['coverage'], 3)} "
+                  f"| {100 * s['wrong_codes']:.2f} % "
                   f"| {fmt(s['rms_error_mm'], 3)} | {float(o['mean_offset_px']):.2f} "
                   f"| {float(o['sd_offset_px']):.2f} |")
     md.append("")
     with open(os.path.join(out, "comparison.md"), "w") as f:
         f.write("\n".join(md))
+
+    # README.md's copy of the plane table, between its markers.
+    readme = os.path.join(out, "README.md")
+    if os.path.exists(readme):
+        begin, end = "<!-- BEGIN plane table (table.py) -->", "<!-- END plane table -->"
+        start = md.index(next(line for line in md if line.startswith("## plane")))
+        table = md[start + 2:md.index("", start + 2)]
+        with open(readme) as f:
+            text = f.read()
+        if begin in text and end in text:
+            head, rest = text.split(begin, 1)
+            text = head + begin + "\n" + "\n".join(table) + "\n" + end + rest.split(end, 1)[1]
+            with open(readme, "w") as f:
+                f.write(text)
 
 
 if __name__ == "__main__":

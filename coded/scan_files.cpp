@@ -17,12 +17,16 @@ std::string cell(double v) {
   return std::isfinite(v) ? format_number(v) : std::string();
 }
 
-// Hue-like colour of t in [0, 1] (OpenCV's TURBO colour map), BGR.
+// Hue-like colour of t in [0, 1] (OpenCV's TURBO colour map), BGR. The map is built once:
+// cv::applyColorMap rebuilds it on every call (about 0.3 ms, minutes for a whole image).
 cv::Vec3b colour_of(double t) {
-  cv::Mat in(1, 1, CV_8UC1, cv::Scalar(std::clamp(t, 0.0, 1.0) * 255.0));
-  cv::Mat out;
-  cv::applyColorMap(in, out, cv::COLORMAP_TURBO);
-  return out.at<cv::Vec3b>(0, 0);
+  static const cv::Mat turbo = [] {
+    cv::Mat ramp(1, 256, CV_8UC1), out;
+    for (int i = 0; i < 256; ++i) ramp.at<uchar>(0, i) = static_cast<uchar>(i);
+    cv::applyColorMap(ramp, out, cv::COLORMAP_TURBO);
+    return out;
+  }();
+  return turbo.at<cv::Vec3b>(0, cv::saturate_cast<uchar>(std::clamp(t, 0.0, 1.0) * 255.0));
 }
 
 }  // namespace

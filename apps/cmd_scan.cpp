@@ -41,8 +41,6 @@ int run_scan_command(const ScanCliOptions& o) {
   const std::string out = o.out.or_default("results/" + output_name(scenario.name) + "-scan-" +
                                            to_string(scenario.scan.pattern));
   CommandOutputs::probe(out, "scan");
-  std::cerr << "scan: " << to_string(scenario.scan.pattern) << " on " << scenario.name
-            << ": rendering, decoding, triangulating" << std::endl;
   const ScanResult result = run_scan(system);
 
   CommandOutputs outputs(out, "scan");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace slvs::inline coded {
 namespace {
@@ -13,6 +14,13 @@ constexpr double kSkipProjected = 1.0;  // cost of a projected edge missed betwe
 constexpr double kMaxMatchCost = 0.6;   // an edge farther than this from its match is unclassified
 constexpr double kMinMargin = 0.5;      // the best alternative must cost this much more
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Peaks (stripe_decode.hpp, step 5).
+constexpr double kPeakWindow = 0.25;        // half-window, in stripe widths (the central half)
+constexpr double kPeakMinHalfWindow = 2.5;  // camera pixels: at least 5 samples
+constexpr double kPeakContrast = 0.5;       // of the designed modulation / mean
+constexpr double kPeakMaxOffset = 0.125;    // stripe widths from the middle of the edges
+constexpr double kPeakMaxPhaseSd = 2 * std::numbers::pi / 20;  // phase standard error: P / 20 px
+constexpr double kPeakNoiseFloor = 0.5;  // grey levels (about the 8-bit quantisation)
 
 struct Feature {
   double x = 0;  // camera column (sub-pixel, pixel-edge coordinates)
@@ -148,24 +156,56 @@ std::vector<EdgeMatch> match_edges(const std::vector<cv::Vec3d>& observed,
   return result;
 }
 
-// Blais-Rioux peak of `luminance` strictly between camera columns a < b, or NaN.
-double luminance_peak(const std::vector<double>& y, double a, double b, double min_step) {
-  const int w = static_cast<int>(y.size());
-  const auto d = [&](int x) { return y[x + 1] + y[x + 2] - y[x - 1] - y[x - 2]; };
-  double best = std::numeric_limits<double>::quiet_NaN();
-  double best_step = min_step;
-  for (int x = std::max(2, static_cast<int>(std::floor(a)) - 1);
-       x + 3 < w && x <= static_cast<int>(std::ceil(b)); ++x) {
-    const double d0 = d(x), d1 = d(x + 1);
-    if (!(d0 > 0 && d1 <= 0)) continue;
-    const double crossing = x + 0.5 + d0 / (d0 - d1);
-    if (crossing <= a || crossing >= b) continue;
-    if (d0 - d1 > best_step) {
-      best_step = d0 - d1;
-      best = crossing;
-    }
+// The luminance peak of the stripe between camera columns a < b (stripe_decode.hpp, step 5),
+// or NaN when refused. The luminance is summed over the channels the stripe's colour lights.
+double stripe_peak(const std::vector<cv::Vec3d>& rgb, const cv::Vec3d& colour, double a, double b,
+                   double border_level, double min_signal) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int columns = static_cast<int>(rgb.size());
+  const cv::Vec3d mask(colour[0] > 0.5, colour[1] > 0.5, colour[2] > 0.5);
+  const auto y = [&](int x) { return rgb[x].dot(mask); };
+  const double period = b - a, middle = 0.5 * (a + b);
+  const double half = std::max(kPeakWindow * period, kPeakMinHalfWindow);
+  const double omega = 2.0 * std::numbers::pi / period;
+  // Least squares of y = c0 + c1 cos(omega t) + c2 sin(omega t), t = x + 0.5 - middle.
+  cv::Matx33d normal = cv::Matx33d::zeros();
+  cv::Vec3d rhs(0, 0, 0);
+  int n = 0;
+  const int first = std::max(0, static_cast<int>(std::ceil(middle - half - 0.5)));
+  const int last = std::min(columns - 1, static_cast<int>(std::floor(middle + half - 0.5)));
+  for (int x = first; x <= last; ++x, ++n) {
+    const double t = x + 0.5 - middle;
+    const cv::Vec3d basis(1.0, std::cos(omega * t), std::sin(omega * t));
+    normal += basis * basis.t();
+    rhs += basis * y(x);
   }
-  return best;
+  if (n < 5) return nan;
+  bool invertible = false;
+  const cv::Matx33d inverse = normal.inv(cv::DECOMP_CHOLESKY, &invertible);
+  if (!invertible) return nan;
+  const cv::Vec3d c = inverse * rhs;
+  double residual = 0;
+  for (int x = first; x <= last; ++x) {
+    const double t = x + 0.5 - middle;
+    const double r = y(x) - (c[0] + c[1] * std::cos(omega * t) + c[2] * std::sin(omega * t));
+    residual += r * r;
+  }
+  const double sigma = std::max(kPeakNoiseFloor, std::sqrt(residual / (n - 3)));
+  const double amplitude = std::hypot(c[1], c[2]);
+  if (!(c[1] > 0) || !(c[0] > 0)) return nan;  // (a) a trough, or no light
+  // (b) contrast: the peak rises min_signal above the borders, and at least kPeakContrast of the
+  // pattern's own modulation relative to the stripe's mean level.
+  const double designed = (1.0 - border_level) / (1.0 + border_level);
+  if (2.0 * amplitude < min_signal || amplitude < kPeakContrast * designed * c[0]) return nan;
+  // (c) place: near the middle of the stripe.
+  const double phase = std::atan2(c[2], c[1]);
+  const double offset = phase / omega;
+  if (std::abs(offset) > kPeakMaxOffset * period) return nan;
+  // (d) precision: the standard error of the phase, from the fit's covariance and the residuals.
+  const cv::Vec3d gradient(0.0, -c[2] / (amplitude * amplitude), c[1] / (amplitude * amplitude));
+  const double phase_sd = sigma * std::sqrt(gradient.dot(inverse * gradient));
+  if (!(phase_sd <= kPeakMaxPhaseSd)) return nan;
+  return middle + offset;
 }
 
 }  // namespace
@@ -191,12 +231,10 @@ DecodedMap decode_stripes(const cv::Mat& frame, const StripeCode& code, double m
 
   const int width = frame.cols;
   std::vector<cv::Vec3d> rgb(static_cast<std::size_t>(width)), q(static_cast<std::size_t>(width));
-  std::vector<double> luminance(static_cast<std::size_t>(width));
   for (int r = 0; r < frame.rows; ++r) {
     const cv::Vec3b* row = frame.ptr<cv::Vec3b>(r);
     for (int x = 0; x < width; ++x) {
       rgb[x] = cv::Vec3d(row[x][2], row[x][1], row[x][0]);
-      luminance[x] = rgb[x][0] + rgb[x][1] + rgb[x][2];
       const double top = std::max({rgb[x][0], rgb[x][1], rgb[x][2]});
       if (code.luminance_peaks)
         q[x] = top >= min_signal ? rgb[x] / top : cv::Vec3d(0, 0, 0);
@@ -242,7 +280,9 @@ DecodedMap decode_stripes(const cv::Mat& frame, const StripeCode& code, double m
       features.push_back({edges[i], (matches[i].projected + 1) * w, matches[i].confidence});
       if (!code.luminance_peaks || i + 1 >= m) continue;
       if (matches[i + 1].projected != matches[i].projected + 1) continue;
-      const double peak = luminance_peak(luminance, edges[i], edges[i + 1], min_signal);
+      const cv::Vec3d& hue = code.colours[static_cast<std::size_t>(matches[i].projected + 1)];
+      const double peak =
+          stripe_peak(rgb, hue, edges[i], edges[i + 1], code.border_level, min_signal);
       if (std::isnan(peak)) continue;
       features.push_back({peak, (matches[i].projected + 1.5) * w,
                           std::min(matches[i].confidence, matches[i + 1].confidence)});

@@ -25,10 +25,23 @@
 //     run of at least `window` accepted edges, consecutive in the row and matched to consecutive
 //     projected edges: a window of the De Bruijn sequence, unique by construction (fewer edges,
 //     e.g. a narrow lit band whose occlusion borders look like transitions, can match wrongly);
-//  5. peaks (pattern with luminance peaks at stripe centres): between two accepted edges matched
-//     to consecutive projected edges e and e + 1, the luminance (sum of channels) peak is located
-//     by a Blais-Rioux detector: the zero crossing of d(x) = Y(x+1) + Y(x+2) - Y(x-1) - Y(x-2),
-//     linearly interpolated; it is the centre of stripe e + 1, u_p = (e + 1.5) w.
+//  5. peaks (pattern with luminance peaks at stripe centres): between two accepted edges at
+//     camera columns a < b matched to consecutive projected edges e and e + 1 (stripe e + 1, its
+//     width P = b - a camera pixels), the luminance y (the sum of the channels the stripe's colour
+//     lights) at the pixel centres within max(P / 4, 2.5) of the middle m = (a + b) / 2 (at least
+//     5 of them) is fitted by least squares with y = c0 + c1 cos(kt) + c2 sin(kt), k = 2 pi / P,
+//     t = x - m: the raised cosine of the pattern (stripe_patterns.hpp), which a Gaussian blur
+//     only attenuates. The peak is at x = m + atan2(c2, c1) / k, the centre of the stripe,
+//     u_p = (e + 1.5) w. Every test is scale free (none depends on P): it is refused unless
+//     (a) c1 > 0 (a crest, not a trough); (b) the peak-to-border contrast 2 R, R = hypot(c1, c2),
+//     is at least min_signal grey levels and R / c0 at least half the pattern's own
+//     (1 - b) / (1 + b), b = border_level (ambient light and blur lower it; a clipped or
+//     unlit stripe falls far below); (c) |x - m| <= P / 8; (d) the standard error of the phase
+//     atan2(c2, c1), from the fit's covariance and its residual RMS (at least 0.5 grey levels),
+//     is at most 2 pi / 20: the peak is placed to P / 20 camera pixels, w / 20 projector pixels,
+//     or better (one sigma), within the central tenth of its stripe at 3 sigma.
+//     (A test on the curvature, as a Blais-Rioux step against min_signal, falls as 1 / P^2 and
+//     refuses the flat tops of wide stripes.)
 // A feature at camera column x_f (sub-pixel) with projector column U_f gives the camera pixel
 // containing it, c = floor(x_f), the value U_f + slope (c + 0.5 - x_f), where slope = dU/dx is
 // the secant through the row's previous and next accepted features (or the one neighbour there
@@ -48,6 +61,7 @@ struct StripeCode {
   int stripe_width = 8;            // w, projector pixels
   std::vector<cv::Vec3d> colours;  // per stripe, (R, G, B) in [0, 1] at the stripe's centre
   bool luminance_peaks = false;    // stripes carry a luminance peak at their centre
+  double border_level = 0.5;       // luminance at a stripe's borders / at its centre (peaks)
   int window = 3;                  // transitions identifying a place (the De Bruijn order)
 };
 

@@ -102,6 +102,7 @@ StripeCode pages_stripe_code(const PatternOptions& options) {
   const int all = static_cast<int>(steps.size()) + 1;
   StripeCode code;
   code.luminance_peaks = true;
+  code.border_level = o.pages_border_level;
   code.window = o.pages_order;
   code.stripe_width = stripe_width_for(options, all);
   const int stripes = std::max(2, std::min(all, options.width / code.stripe_width));

@@ -432,10 +432,10 @@ TEST(OneShotSynthetic, StripesRefuseANarrowBandAndSurviveHarshCaptures) {
     harsh.crosstalk = 0.1;
     const SyntheticResult r = decode_synthetic(kind, options, harsh);
     print(to_string(kind), r);
-    // Measured: debruijn_stripes 1981 decoded, none wrong; pages_debruijn 5125, one wrong.
+    // Measured: debruijn_stripes 1981 decoded, none wrong; pages_debruijn 5004, none wrong.
     EXPECT_GE(r.score.decoded, kind == PatternKind::kDebruijnStripes ? 1800 : 4600);
     EXPECT_LE(r.score.wrong_fraction(), 0.005) << to_string(kind);
-    EXPECT_LE(r.score.rms, 0.4) << to_string(kind);  // measured 0.26 and 0.31
+    EXPECT_LE(r.score.rms, 0.4) << to_string(kind);  // measured 0.26 and 0.30
     EXPECT_EQ(r.decoded_in_black, 0);
   }
 }
@@ -447,7 +447,7 @@ TEST(OneShotSynthetic, PagesDebruijnOnATiltedColouredPlane) {
   // Boundaries and peaks: measured 5535, 1.95 x debruijn_stripes' 2840 on the same capture.
   EXPECT_GE(r.score.decoded, 5000);
   EXPECT_LE(r.score.wrong_fraction(), 0.002);
-  EXPECT_LE(r.score.rms, 0.25);  // measured 0.158
+  EXPECT_LE(r.score.rms, 0.25);  // measured 0.155
   EXPECT_EQ(r.decoded_in_black, 0);
 }
 
@@ -511,10 +511,10 @@ TEST(OneShotSynthetic, RainbowNeedsTheWhiteReferenceOnAColouredSurface) {
 // The sparse kinds on the tilted plane seen at other scales (projector pixels per camera pixel
 // from 0.5 to 1.6; the camera covers the same part of the pattern). Measured (decoded, RMS):
 //   scale  debruijn_stripes  pages_debruijn  marray
-//   0.50   6488  0.044       12461  0.119    112  0.021
-//   0.75   4311  0.048        8454  0.143    111  0.031
-//   1.30   2496  0.161        4808  0.225    111  0.054
-//   1.60   2028  0.236        3444  0.346    108  0.080
+//   0.50   6488  0.044       12681  0.108    112  0.021
+//   0.75   4311  0.048        8446  0.139    111  0.031
+//   1.30   2496  0.161        4895  0.207    111  0.054
+//   1.60   2028  0.236        3949  0.261    108  0.080
 // none wrong.
 TEST(OneShotSynthetic, SparseKindsAcrossViewScales) {
   for (double scale : {0.5, 0.75, 1.3, 1.6}) {
@@ -538,6 +538,72 @@ TEST(OneShotSynthetic, SparseKindsAcrossViewScales) {
     EXPECT_LE(zhang.score.rms, 0.3) << "scale " << scale;
     EXPECT_LE(pages.score.rms, 0.45) << "scale " << scale;
     EXPECT_LE(marray.score.rms, 0.12) << "scale " << scale;
+  }
+}
+
+// pages_debruijn on stripes wide in camera pixels (about 24-27 px per stripe): the flat tops of
+// the raised cosines must still give their peaks (stripe_decode.hpp, step 5: a scale-free test).
+// The peaks are the decoded pixels whose true column is within w / 4 of a stripe centre, counted
+// against the centres of inner stripes that the lit part of each row crosses.
+struct PeakCount {
+  int centres = 0, peaks = 0, wrong = 0;
+  double peak_rms = 0;  // projector pixels
+};
+
+PeakCount count_peaks(const PatternOptions& options, const SyntheticCamera& cam) {
+  const auto pattern = make_pattern(PatternKind::kPagesDebruijn, options);
+  const DecodedMap map = pattern->decode(cam.capture(pattern->generate()));
+  const double w = options.one_shot.stripe_width;
+  const int stripes = static_cast<int>(pages_stripe_code(options).colours.size());
+  PeakCount count;
+  double sum = 0;
+  for (int y = 0; y < cam.size.height; ++y)
+    for (int x = cam.black_columns; x < cam.size.width; ++x) {
+      const double truth = cam.truth(x, y).x;
+      if (x + 1 < cam.size.width) {
+        const double next = cam.truth(x + 1, y).x;
+        for (int k = 1; k + 1 < stripes; ++k)
+          if ((k + 0.5) * w > truth && (k + 0.5) * w <= next) ++count.centres;
+      }
+      if (!(map.confidence.at<double>(y, x) > 0)) continue;
+      const double error = map.u.at<double>(y, x) - truth;
+      if (!(std::abs(error) <= w)) {
+        ++count.wrong;
+        continue;
+      }
+      const double phase = truth / w - std::floor(truth / w);
+      if (phase < 0.25 || phase > 0.75) continue;  // an edge
+      ++count.peaks;
+      sum += error * error;
+    }
+  count.peak_rms = count.peaks > 0 ? std::sqrt(sum / count.peaks) : 0.0;
+  return count;
+}
+
+TEST(OneShotSynthetic, PagesKeepsThePeaksOfWideStripes) {
+  struct Case {
+    int stripe_width;
+    double scale;  // projector pixels per camera pixel
+  };
+  for (const Case c : {Case{16, 0.6}, Case{24, 1.0}}) {
+    SyntheticCamera cam = tilted_plane();
+    const double s = c.scale;
+    cam.camera_to_projector =
+        cv::Matx33d(1.02 * s, 0.03 * s, 4.0, -0.02 * s, s, 3.0, 2.0e-4 * s, 1.0e-4 * s, 1.0);
+    cam.size = cv::Size(static_cast<int>(250 / s), static_cast<int>(60 / s));
+    cam.black_columns = 0;
+    PatternOptions options = small_options(256, 64);
+    options.one_shot.stripe_width = c.stripe_width;
+    const PeakCount n = count_peaks(options, cam);
+    std::printf(
+        "pages_debruijn w %d, %.1f camera px per stripe: centres %d peaks %d (%.3f) wrong %d "
+        "peak rms %.3f\n",
+        c.stripe_width, c.stripe_width / s, n.centres, n.peaks,
+        static_cast<double>(n.peaks) / n.centres, n.wrong, n.peak_rms);
+    EXPECT_GE(n.peaks, 0.9 * n.centres) << "stripe width " << c.stripe_width;
+    EXPECT_LE(n.peaks, n.centres) << "stripe width " << c.stripe_width;
+    EXPECT_EQ(n.wrong, 0) << "stripe width " << c.stripe_width;
+    EXPECT_LE(n.peak_rms, 0.2) << "stripe width " << c.stripe_width;  // projector pixels
   }
 }
 

@@ -1,6 +1,7 @@
 #include <slvs/coded/pattern_render.hpp>
 
 #include <slvs/vision/frame_noise.hpp>
+#include <slvs/vision/texture_cell.hpp>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -82,16 +83,12 @@ struct Reflectance {
   Eigen::Vector3d at(const Eigen::Vector3d& P_c) const {
     if (texture.empty()) return o.reflectance;
     const Eigen::Vector3d Pw = world_from_camera.transform(P_c);
-    const double tx = Pw.x() / o.texture_scale - 0.5, ty = Pw.y() / o.texture_scale - 0.5;
-    const double fx = std::floor(tx), fy = std::floor(ty);
-    const double ax = tx - fx, ay = ty - fy;
-    auto wrap = [](long v, int n) { return int(((v % n) + n) % n); };
-    const int x0 = wrap(long(fx), texture.cols), x1 = wrap(long(fx) + 1, texture.cols);
-    const int y0 = wrap(long(fy), texture.rows), y1 = wrap(long(fy) + 1, texture.rows);
-    const cv::Vec3f& a = texture.at<cv::Vec3f>(y0, x0);
-    const cv::Vec3f& b = texture.at<cv::Vec3f>(y0, x1);
-    const cv::Vec3f& c = texture.at<cv::Vec3f>(y1, x0);
-    const cv::Vec3f& d = texture.at<cv::Vec3f>(y1, x1);
+    const TexelCell t = texel_cell(texture, o.texture_scale, Pw.x(), Pw.y());
+    const double ax = t.ax, ay = t.ay;
+    const cv::Vec3f& a = texture.at<cv::Vec3f>(t.y0, t.x0);
+    const cv::Vec3f& b = texture.at<cv::Vec3f>(t.y0, t.x1);
+    const cv::Vec3f& c = texture.at<cv::Vec3f>(t.y1, t.x0);
+    const cv::Vec3f& d = texture.at<cv::Vec3f>(t.y1, t.x1);
     Eigen::Vector3d k;
     for (int ch = 0; ch < 3; ++ch)
       k[ch] = (1 - ay) * ((1 - ax) * a[ch] + ax * b[ch]) + ay * ((1 - ax) * c[ch] + ax * d[ch]);

@@ -10,24 +10,16 @@
 
 #include <slvs/coded/pattern_render.hpp>
 
+#include "coded_builders.hpp"
+
 namespace slvs {
 namespace {
 
+using slvs::testing::aimed_projector;
+using slvs::testing::invalid_argument_of;
+
 PinholeCamera<double> small_camera(double k1 = 0.0) {
   return {300.0, 300.0, 128.0, 64.0, k1, 0.0, 256, 128};
-}
-
-// A projector at `position` (camera frame) whose optical axis passes through `target`.
-Projector<double> aimed_projector(const PinholeCamera<double>& lens,
-                                  const Eigen::Vector3d& position, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - position).normalized();
-  const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z * z.x()).normalized();
-  Pose<double> pose;
-  pose.R.col(0) = x;
-  pose.R.col(1) = z.cross(x);
-  pose.R.col(2) = z;
-  pose.p = position;
-  return {lens, pose};
 }
 
 Projector<double> default_projector(double k1 = 0.0) {

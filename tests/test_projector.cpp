@@ -11,10 +11,15 @@
 #include <slvs/coded/projector.hpp>
 #include <slvs/coded/triangulate.hpp>
 
+#include "coded_builders.hpp"
+
 #include <unsupported/Eigen/AutoDiff>  // after Eigen/Core
 
 namespace slvs {
 namespace {
+
+using slvs::testing::aimed_projector;
+using slvs::testing::invalid_argument_of;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -24,20 +29,6 @@ PinholeCamera<double> small_camera(double k1 = 0.0, double k2 = 0.0) {
 
 PinholeCamera<double> small_projector_lens(double k1 = 0.0, double k2 = 0.0) {
   return {280.0, 280.0, 128.0, 64.0, k1, k2, 256, 128};
-}
-
-// A projector at `position` (camera frame) whose optical axis passes through `target`, its x axis
-// as close to the camera's as possible.
-Projector<double> aimed_projector(const PinholeCamera<double>& lens,
-                                  const Eigen::Vector3d& position, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - position).normalized();
-  const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z * z.x()).normalized();
-  Pose<double> pose;
-  pose.R.col(0) = x;
-  pose.R.col(1) = z.cross(x);
-  pose.R.col(2) = z;
-  pose.p = position;
-  return {lens, pose};
 }
 
 // Baseline along x and y, so that both u_p and v_p planes cut the camera rays well.

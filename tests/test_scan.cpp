@@ -21,8 +21,13 @@
 #include <slvs/coded/triangulate.hpp>
 #include <slvs/scenario/scenario_toml.hpp>
 
+#include "coded_builders.hpp"
+
 namespace slvs {
 namespace {
+
+using slvs::testing::aimed_projector;
+using slvs::testing::invalid_argument_of;
 
 const std::string kPlane = std::string(SLVS_SOURCE_DIR) + "/scenarios/scan_plane.toml";
 const std::string kSphere = std::string(SLVS_SOURCE_DIR) + "/scenarios/scan_sphere.toml";
@@ -44,17 +49,6 @@ std::string pattern_key(PatternKind kind) {
 
 ScanSystem system_of(const std::string& file, const std::vector<std::string>& overrides) {
   return build_scan_system(load_scenario_file(file, overrides));
-}
-
-// The message of the std::invalid_argument `f` throws, "" when it throws nothing (any other
-// exception escapes and fails the test).
-std::string what(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 bool contains(const std::string& text, const std::string& part) {
@@ -338,14 +332,16 @@ TEST(ScanDecodeFrames, TheScansOwnFramesGiveTheScansMapAndPoints) {
 
 TEST(ScanBadInput, ScenarioKeysAreNamed) {
   // A colour pattern needs a colour camera.
-  EXPECT_EQ(what([] { system_of(kPlane, small_with({pattern_key(PatternKind::kNaryGray)})); }), "");
-  EXPECT_TRUE(contains(what([] {
+  EXPECT_EQ(invalid_argument_of(
+                [] { system_of(kPlane, small_with({pattern_key(PatternKind::kNaryGray)})); }),
+            "");
+  EXPECT_TRUE(contains(invalid_argument_of([] {
                          system_of(kPlane, small_with({pattern_key(PatternKind::kNaryGray),
                                                        "scan.camera=\"grey\""}));
                        }),
                        "scan.camera"));
   EXPECT_EQ(
-      what([] {
+      invalid_argument_of([] {
         system_of(kPlane, small_with({pattern_key(PatternKind::kGray), "scan.camera=\"grey\""}));
       }),
       "");
@@ -353,12 +349,12 @@ TEST(ScanBadInput, ScenarioKeysAreNamed) {
   // A projector turned away lights nothing the camera sees (checked when rendering).
   const ScanSystem away =
       system_of(kPlane, small_with({"projector.rotation_deg=[0.0, 120.0, 0.0]"}));
-  const std::string away_message = what([&] { run_scan(away); });
+  const std::string away_message = invalid_argument_of([&] { run_scan(away); });
   EXPECT_EQ(away_message.rfind("projector: the projector does not light", 0), 0u) << away_message;
 
   // Pattern options carry the [scan] key's name.
   const auto error_of = [](PatternKind kind, const std::string& key) {
-    return what([&] { system_of(kPlane, small_with({pattern_key(kind), key})); });
+    return invalid_argument_of([&] { system_of(kPlane, small_with({pattern_key(kind), key})); });
   };
   EXPECT_EQ(error_of(PatternKind::kGrayPhaseShift, "scan.period=8"), "");
   const std::string period = error_of(PatternKind::kGrayPhaseShift, "scan.period=7");
@@ -371,7 +367,7 @@ TEST(ScanBadInput, ScenarioKeysAreNamed) {
 TEST(ScanBadInput, DecodeFramesOfTheWrongSizeOrCount) {
   const ScanSystem system = system_of(kPlane, small_with({pattern_key(PatternKind::kGray)}));
   const std::vector<cv::Mat>& frames = small_plane_scan(PatternKind::kGray).frames;
-  EXPECT_EQ(what([&] { decode_frames(system, frames); }), "");
+  EXPECT_EQ(invalid_argument_of([&] { decode_frames(system, frames); }), "");
 
   std::vector<cv::Mat> resized;
   for (const cv::Mat& f : frames) {
@@ -379,27 +375,29 @@ TEST(ScanBadInput, DecodeFramesOfTheWrongSizeOrCount) {
     cv::resize(f, g, cv::Size(160, 120));
     resized.push_back(g);
   }
-  EXPECT_TRUE(contains(what([&] { decode_frames(system, resized); }), "frames: 160x120"));
+  EXPECT_TRUE(
+      contains(invalid_argument_of([&] { decode_frames(system, resized); }), "frames: 160x120"));
   std::vector<cv::Mat> one_resized = frames;
   one_resized[5] = resized[5];
-  EXPECT_TRUE(contains(what([&] { decode_frames(system, one_resized); }), "160x120"));
+  EXPECT_TRUE(
+      contains(invalid_argument_of([&] { decode_frames(system, one_resized); }), "160x120"));
 
   std::vector<cv::Mat> fewer(frames.begin(), frames.end() - 1);
-  const std::string count = what([&] { decode_frames(system, fewer); });
+  const std::string count = invalid_argument_of([&] { decode_frames(system, fewer); });
   EXPECT_TRUE(contains(count, "expected 12 frames, got 11")) << count;
-  EXPECT_NE(what([&] { decode_frames(system, {}); }), "");
+  EXPECT_NE(invalid_argument_of([&] { decode_frames(system, {}); }), "");
 
   // Grey frames for a colour pattern.
   const ScanSystem nary = system_of(kPlane, small_with({pattern_key(PatternKind::kNaryGray)}));
   const std::vector<cv::Mat>& colour = small_plane_scan(PatternKind::kNaryGray).frames;
-  EXPECT_EQ(what([&] { decode_frames(nary, colour); }), "");
+  EXPECT_EQ(invalid_argument_of([&] { decode_frames(nary, colour); }), "");
   std::vector<cv::Mat> grey;
   for (const cv::Mat& f : colour) {
     cv::Mat g;
     cv::cvtColor(f, g, cv::COLOR_BGR2GRAY);
     grey.push_back(g);
   }
-  EXPECT_TRUE(contains(what([&] { decode_frames(nary, grey); }), "colour"));
+  EXPECT_TRUE(contains(invalid_argument_of([&] { decode_frames(nary, grey); }), "colour"));
 }
 
 }  // namespace

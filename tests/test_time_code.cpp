@@ -11,8 +11,13 @@
 #include <slvs/coded/gray_code.hpp>
 #include <slvs/coded/pattern.hpp>
 
+#include "coded_builders.hpp"
+
 namespace slvs {
 namespace {
+
+using slvs::testing::aimed_projector;
+using slvs::testing::invalid_argument_of;
 
 PatternOptions projector(int width, int height, CodedAxes axes) {
   PatternOptions o;
@@ -20,15 +25,6 @@ PatternOptions projector(int width, int height, CodedAxes axes) {
   o.height = height;
   o.axes = axes;
   return o;
-}
-
-std::string what(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // ---- Gray codes ----
@@ -535,20 +531,22 @@ TEST(TimeCodeBadInput, FramesAndOptions) {
   const auto gray = make_pattern(PatternKind::kGray, projector(160, 96, CodedAxes::kColumns));
   std::vector<cv::Mat> frames = gray->generate();
   frames.pop_back();
-  EXPECT_NE(what([&] { gray->decode(frames); }).find("expected 10 frames, got 9"),
+  EXPECT_NE(invalid_argument_of([&] { gray->decode(frames); }).find("expected 10 frames, got 9"),
             std::string::npos);
   frames = gray->generate();
   frames[3] = cv::Mat(50, 50, CV_8UC1, cv::Scalar(0));
-  EXPECT_NE(what([&] { gray->decode(frames); }).find("frame 3 is 50x50"), std::string::npos);
+  EXPECT_NE(invalid_argument_of([&] { gray->decode(frames); }).find("frame 3 is 50x50"),
+            std::string::npos);
   const auto nary = make_pattern(PatternKind::kNaryGray, projector(160, 96, CodedAxes::kColumns));
   frames = nary->generate();
   for (cv::Mat& f : frames) cv::cvtColor(f, f, cv::COLOR_BGR2GRAY);
-  EXPECT_NE(what([&] { nary->decode(frames); }).find("needs colour frames"), std::string::npos);
+  EXPECT_NE(invalid_argument_of([&] { nary->decode(frames); }).find("needs colour frames"),
+            std::string::npos);
 
   const auto fails = [](PatternKind kind, const std::function<void(TimeCodeOptions&)>& change) {
     PatternOptions o = projector(160, 96, CodedAxes::kColumns);
     change(o.time);
-    return what([&] { make_pattern(kind, o); });
+    return invalid_argument_of([&] { make_pattern(kind, o); });
   };
   using K = PatternKind;
   using T = TimeCodeOptions;

@@ -1,6 +1,7 @@
 #include <slvs/vision/render.hpp>
 
 #include <slvs/vision/frame_noise.hpp>
+#include <slvs/vision/texture_cell.hpp>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -76,14 +77,11 @@ struct Shading {
   double albedo(const Eigen::Vector3d& P_c) const {
     if (texture.empty()) return o.albedo;
     const Eigen::Vector3d Pw = pose.transform(P_c);
-    const double tx = Pw.x() / o.texture_scale - 0.5, ty = Pw.y() / o.texture_scale - 0.5;
-    const double fx = std::floor(tx), fy = std::floor(ty);
-    const double ax = tx - fx, ay = ty - fy;
-    auto wrap = [](long v, int n) { return int(((v % n) + n) % n); };
-    const int x0 = wrap(long(fx), texture.cols), x1 = wrap(long(fx) + 1, texture.cols);
-    const int y0 = wrap(long(fy), texture.rows), y1 = wrap(long(fy) + 1, texture.rows);
-    const float* r0 = texture.ptr<float>(y0);
-    const float* r1 = texture.ptr<float>(y1);
+    const TexelCell t = texel_cell(texture, o.texture_scale, Pw.x(), Pw.y());
+    const double ax = t.ax, ay = t.ay;
+    const int x0 = t.x0, x1 = t.x1;
+    const float* r0 = texture.ptr<float>(t.y0);
+    const float* r1 = texture.ptr<float>(t.y1);
     return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x1]);
   }
   double irradiance(const Eigen::Vector3d& normal) const {

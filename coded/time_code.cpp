@@ -110,19 +110,10 @@ class StripePattern final : public Pattern {
   }
 
   std::vector<cv::Mat> generate() const override {
-    std::vector<cv::Mat> out;
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(255)));
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(0)));
-    for (const Axis& a : axes_) {
-      for (int j = 0; j < a.block.bits; ++j) {
-        const int shift = a.block.bits - 1 - j;
-        cv::Mat image = stripe_image(a.axis, o_, [&](int i) -> uchar {
-          return ((word_of(i / a.stripe) >> shift) & 1u) ? 255 : 0;
-        });
-        out.push_back(image);
-        if (a.block.inverse) out.push_back(255 - image);
-      }
-    }
+    std::vector<cv::Mat> out = {uniform_frame(o_, 255), uniform_frame(o_, 0)};
+    for (const Axis& a : axes_)
+      append_bit_frames(out, a.axis, o_, a.block.bits, a.block.inverse,
+                        [&](int i) { return word_of(i / a.stripe); });
     return out;
   }
 
@@ -282,19 +273,11 @@ class OpencvGrayPattern final : public Pattern {
   // then its inverse; the same for rows; then white, then black.
   std::vector<cv::Mat> generate() const override {
     std::vector<cv::Mat> out;
-    for (CodedAxes axis : {CodedAxes::kColumns, CodedAxes::kRows}) {
-      const int bits = axis == CodedAxes::kRows ? row_bits_ : column_bits_;
-      for (int j = 0; j < bits; ++j) {
-        const int shift = bits - 1 - j;
-        cv::Mat image = stripe_image(axis, o_, [&](int i) -> uchar {
-          return ((binary_to_gray(static_cast<std::uint32_t>(i)) >> shift) & 1u) ? 255 : 0;
-        });
-        out.push_back(image);
-        out.push_back(255 - image);
-      }
-    }
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(255)));
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(0)));
+    for (CodedAxes axis : {CodedAxes::kColumns, CodedAxes::kRows})
+      append_bit_frames(out, axis, o_, axis == CodedAxes::kRows ? row_bits_ : column_bits_, true,
+                        [](int i) { return binary_to_gray(static_cast<std::uint32_t>(i)); });
+    out.push_back(uniform_frame(o_, 255));
+    out.push_back(uniform_frame(o_, 0));
     return out;
   }
 

@@ -25,6 +25,17 @@ cv::Mat stripe_image(CodedAxes axis, const PatternOptions& o,
   return image;
 }
 
+void append_bit_frames(std::vector<cv::Mat>& out, CodedAxes axis, const PatternOptions& o, int bits,
+                       bool inverse, const std::function<std::uint32_t(int)>& word) {
+  for (int j = 0; j < bits; ++j) {
+    const int shift = bits - 1 - j;
+    cv::Mat image =
+        stripe_image(axis, o, [&](int i) -> uchar { return ((word(i) >> shift) & 1u) ? 255 : 0; });
+    out.push_back(image);
+    if (inverse) out.push_back(255 - image);
+  }
+}
+
 std::vector<cv::Mat> grey_frames(const std::vector<cv::Mat>& frames) {
   std::vector<cv::Mat> grey(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -23,6 +23,17 @@ inline int extent_of(CodedAxes axis, const PatternOptions& o) {
 cv::Mat stripe_image(CodedAxes axis, const PatternOptions& o,
                      const std::function<uchar(int)>& value);
 
+// The bit frames of a code along `axis`: for j = 0 .. bits - 1 (MSB first), the image whose
+// pixel i is 255 when bit (bits - 1 - j) of word(i) is set, else 0, appended to `out`, each
+// followed by its inverse when `inverse`.
+void append_bit_frames(std::vector<cv::Mat>& out, CodedAxes axis, const PatternOptions& o, int bits,
+                       bool inverse, const std::function<std::uint32_t(int)>& word);
+
+// A uniform projector image (the white and black references).
+inline cv::Mat uniform_frame(const PatternOptions& o, uchar value) {
+  return cv::Mat(o.height, o.width, CV_8UC1, cv::Scalar(value));
+}
+
 // Frames as continuous CV_8UC1 (colour frames converted with BGR -> grey).
 std::vector<cv::Mat> grey_frames(const std::vector<cv::Mat>& frames);
 

@@ -45,20 +45,12 @@ class PeriodPattern final : public Pattern {
   }
 
   std::vector<cv::Mat> generate() const override {
-    std::vector<cv::Mat> out;
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(255)));
-    out.push_back(cv::Mat(o_.height, o_.width, CV_8UC1, cv::Scalar(0)));
+    std::vector<cv::Mat> out = {uniform_frame(o_, 255), uniform_frame(o_, 0)};
     const int p = o_.time.period;
     for (const Axis& a : axes_) {
-      for (int j = 0; j < a.block.bits; ++j) {
-        const int shift = a.block.bits - 1 - j;
-        cv::Mat image = stripe_image(a.axis, o_, [&](int i) -> uchar {
-          const auto k2 = static_cast<std::uint32_t>(i / (p / 2));
-          return ((binary_to_gray(k2) >> shift) & 1u) ? 255 : 0;
-        });
-        out.push_back(image);
-        if (a.block.inverse) out.push_back(255 - image);
-      }
+      append_bit_frames(out, a.axis, o_, a.block.bits, a.block.inverse, [&](int i) {
+        return binary_to_gray(static_cast<std::uint32_t>(i / (p / 2)));
+      });
       for (int f = 0; f < fine_frames_; ++f) {
         if (kind_ == PatternKind::kGrayPhaseShift) {
           // I_f = A + B cos(phi + 2 pi f / N), A = B = 127.5, phi = 2 pi u / P at the pixel centre.

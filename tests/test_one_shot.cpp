@@ -3,6 +3,8 @@
 // noise, coloured albedo, crosstalk), refusal on black, and bad input.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -621,43 +623,47 @@ void expect_invalid(PatternKind kind, const PatternOptions& options, const std::
 }
 
 TEST(OneShotBadInput, OptionsNameTheirField) {
-  PatternOptions o = small_options(256, 128);
-  o.one_shot.stripe_width = 1;
-  expect_invalid(PatternKind::kDebruijnStripes, o, "one_shot.stripe_width");
-  o = small_options(256, 128);
-  o.one_shot.debruijn_symbols = 6;
-  expect_invalid(PatternKind::kDebruijnStripes, o, "one_shot.debruijn_symbols");
-  o = small_options(256, 128);
-  o.one_shot.debruijn_order = 7;
-  expect_invalid(PatternKind::kDebruijnStripes, o, "one_shot.debruijn_order");
-  o = small_options(256, 128);
-  o.one_shot.pages_hues = 2;
-  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_hues");
-  o = small_options(256, 128);
-  o.one_shot.pages_hues = 6;
-  o.one_shot.pages_order = 7;  // 5^7 transitions
-  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_order");
-  o = small_options(256, 128);
-  o.one_shot.stripe_width = 3;
-  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.stripe_width");
-  o = small_options(256, 128);
-  o.one_shot.marray_window = 4;
-  expect_invalid(PatternKind::kMarray, o, "one_shot.marray_window");
-  o = small_options(256, 128);
-  o.one_shot.pages_border_level = 0.95;
-  expect_invalid(PatternKind::kPagesDebruijn, o, "one_shot.pages_border_level");
-  o = small_options(256, 128);
-  o.one_shot.marray_colours = 9;
-  expect_invalid(PatternKind::kMarray, o, "one_shot.marray_colours");
-  o = small_options(256, 128);
-  o.one_shot.marray_spacing = 100;
-  expect_invalid(PatternKind::kMarray, o, "one_shot.marray_spacing");
-  o = small_options(256, 128);
-  o.one_shot.gamma = 0.0;
-  expect_invalid(PatternKind::kGreyRamp, o, "one_shot.gamma");
-  o = small_options(256, 128);
-  o.one_shot.min_signal = 0.0;
-  expect_invalid(PatternKind::kRainbow, o, "one_shot.min_signal");
+  // A valid option set first, so that the refusals below can fail.
+  for (PatternKind kind : kOneShotKinds)
+    EXPECT_NO_THROW(make_pattern(kind, small_options(256, 128)));
+  struct Case {
+    PatternKind kind;
+    std::function<void(OneShotOptions&)> edit;
+    const char* field;
+  };
+  const Case cases[] = {
+      {PatternKind::kDebruijnStripes, [](OneShotOptions& o) { o.stripe_width = 1; },
+       "one_shot.stripe_width"},
+      {PatternKind::kDebruijnStripes, [](OneShotOptions& o) { o.debruijn_symbols = 6; },
+       "one_shot.debruijn_symbols"},
+      {PatternKind::kDebruijnStripes, [](OneShotOptions& o) { o.debruijn_order = 7; },
+       "one_shot.debruijn_order"},
+      {PatternKind::kPagesDebruijn, [](OneShotOptions& o) { o.pages_hues = 2; },
+       "one_shot.pages_hues"},
+      {PatternKind::kPagesDebruijn,
+       [](OneShotOptions& o) {
+         o.pages_hues = 6;
+         o.pages_order = 7;
+       },
+       "one_shot.pages_order"},
+      {PatternKind::kPagesDebruijn, [](OneShotOptions& o) { o.stripe_width = 3; },
+       "one_shot.stripe_width"},
+      {PatternKind::kMarray, [](OneShotOptions& o) { o.marray_window = 4; },
+       "one_shot.marray_window"},
+      {PatternKind::kPagesDebruijn, [](OneShotOptions& o) { o.pages_border_level = 0.95; },
+       "one_shot.pages_border_level"},
+      {PatternKind::kMarray, [](OneShotOptions& o) { o.marray_colours = 9; },
+       "one_shot.marray_colours"},
+      {PatternKind::kMarray, [](OneShotOptions& o) { o.marray_spacing = 100; },
+       "one_shot.marray_spacing"},
+      {PatternKind::kGreyRamp, [](OneShotOptions& o) { o.gamma = 0.0; }, "one_shot.gamma"},
+      {PatternKind::kRainbow, [](OneShotOptions& o) { o.min_signal = 0.0; }, "one_shot.min_signal"},
+  };
+  for (const Case& c : cases) {
+    PatternOptions o = small_options(256, 128);
+    c.edit(o.one_shot);
+    expect_invalid(c.kind, o, c.field);
+  }
 }
 
 TEST(OneShotBadInput, FramesAreChecked) {

@@ -32,6 +32,7 @@ nlohmann::ordered_json scan_summary_json(const ScanSystem& system, const ScanRes
   j["decode_seconds"] = json_number(s.decode_seconds);
   j["ground_truth"] = s.has_truth;
   j["decoded_pixels"] = s.decoded;
+  j["ill_conditioned"] = s.ill_conditioned;
   j["lit_pixels"] = s.has_truth ? nlohmann::ordered_json(s.lit_pixels) : nlohmann::ordered_json();
   j["wrong_code_count"] = s.has_truth ? nlohmann::ordered_json(s.wrong) : nlohmann::ordered_json();
   j["median_error_mm"] = json_number(s.median_error_mm);

@@ -82,6 +82,13 @@ void triangulate_and_judge(const ScanSystem& system, const Pattern& pattern, Sca
         t = triangulate_column(system.model_camera, system.model_projector, px, u);
       else
         t = triangulate_row(system.model_camera, system.model_projector, px, v);
+      // One coded axis carries the depth alone: refuse it where a projector pixel of decoding
+      // error moves the point by more than the scan allows (a ray grazing the plane).
+      if (t.ok() && !(has_u && has_v) &&
+          !(std::abs(t.depth_per_pixel) <= system.scenario.scan.max_depth_per_pixel)) {
+        t.status = TriangulationStatus::kParallel;
+        ++s.ill_conditioned;
+      }
       c.triangulated = t.ok();
       if (c.triangulated) c.point = t.point;
       c.true_u = c.true_v = kNaN;

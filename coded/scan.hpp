@@ -73,6 +73,8 @@ struct ScanSummary {
   double coverage = 0.0;     // points / lit_pixels
   double wrong_codes = 0.0;  // fraction of decoded pixels with a wrong code
   long wrong = 0;
+  // Single-axis triangulations refused because |depth_per_pixel| > scan.max_depth_per_pixel.
+  long ill_conditioned = 0;
   double rms_error_mm = 0.0, max_error_mm = 0.0, median_error_mm = 0.0;  // correct codes
   double rms_error_all_mm = 0.0;  // every triangulated lit point, wrong codes included
   double seconds = 0.0;           // wall-clock time of rendering + decoding + triangulation

@@ -277,6 +277,9 @@ struct ScanConfig {
   double read_noise = 1.0;
   double electrons_per_grey = 40.0;
   long seed = 1;
+  // Plane triangulation: a point whose first-order depth error per projector pixel exceeds this
+  // (m / px) is not triangulated (the camera ray grazes the projector's plane).
+  double max_depth_per_pixel = 0.05;
   // The patterns' own options (scenario/scan_options.hpp), keys of [scan] of the same names.
   TimeCodeOptions time;
   OneShotOptions one_shot;

@@ -427,6 +427,11 @@ std::vector<TableSpec> make_schema() {
         field<&ScanConfig::seed>("seed", R::kNone, "",
                                  "Noise seed (frame f of seed s: its own "
                                  "stream)"),
+        field<&ScanConfig::max_depth_per_pixel>(
+            "max_depth_per_pixel", R::kPositive, "m/px",
+            "Single-axis triangulation: a point whose first-order depth error per projector "
+            "pixel exceeds this is refused (the camera ray grazes the projector's plane, e.g. "
+            "rows coded with a horizontal baseline), > 0"),
         // Time-multiplexed patterns (coded/time_code.hpp).
         nested_field<&ScanConfig::time, &TimeCodeOptions::bits>(
             "bits", R::kNone, "",

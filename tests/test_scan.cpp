@@ -300,6 +300,34 @@ void expect_same_map(const cv::Mat& a, const cv::Mat& b, const char* name) {
   EXPECT_EQ(differ, 0) << name;
 }
 
+// The projector sits beside the camera along x: its rows are (nearly) epipolar planes and carry
+// almost no depth, so a row code triangulated alone is ill-conditioned. The scan refuses the
+// points whose first-order depth error per projector pixel exceeds scan.max_depth_per_pixel
+// (5 cm / px by default; columns here: about 3 mm / px) and keeps the well-conditioned ones.
+// Measured (320 x 240, gray_phase_shift): columns 0 refused; rows about 86 % refused, the
+// rest at about 1.4 mm RMS; without the gate (a limit of 1e9 m / px) rows reach an RMS of
+// hundreds of mm.
+TEST(ScanTriangulation, IllConditionedRowsAreRefused) {
+  const auto scan = [](const std::vector<std::string>& extra) {
+    std::vector<std::string> keys = {pattern_key(PatternKind::kGrayPhaseShift)};
+    keys.insert(keys.end(), extra.begin(), extra.end());
+    return run_scan(system_of(kPlane, small_with(keys))).summary;
+  };
+  const ScanSummary columns = scan({});
+  EXPECT_EQ(columns.ill_conditioned, 0);
+  EXPECT_LT(columns.rms_error_mm, 1.0);
+  const ScanSummary rows = scan({"scan.axes=\"rows\""});
+  EXPECT_GT(rows.ill_conditioned, rows.decoded / 2);  // most of the row code is refused
+  // Every decoded pixel is a point or refused as ill-conditioned, but for the few whose
+  // triangulation fails otherwise (measured 8 of 76,800: outside the projector image).
+  EXPECT_LE(rows.points + rows.ill_conditioned, rows.decoded);
+  EXPECT_GE(rows.points + rows.ill_conditioned, 0.999 * double(rows.decoded));
+  EXPECT_LT(rows.max_error_mm, 50.0);  // the kept points: at most 1 px x 5 cm / px, and more
+  const ScanSummary ungated = scan({"scan.axes=\"rows\"", "scan.max_depth_per_pixel=1e9"});
+  EXPECT_EQ(ungated.ill_conditioned, 0);
+  EXPECT_GT(ungated.rms_error_mm, 10.0 * rows.rms_error_mm);  // the gate is what bounds it
+}
+
 TEST(ScanDecodeFrames, TheScansOwnFramesGiveTheScansMapAndPoints) {
   for (const PatternKind kind : {PatternKind::kGray, PatternKind::kDebruijnStripes}) {
     SCOPED_TRACE(to_string(kind));

@@ -87,7 +87,7 @@ int run_decode(const DecodeCliOptions& o) {
   const ScanSystem system = build_scan_system(scenario);
   const std::string out = o.out.or_default("results/decode-" + std::string(to_string(o.pattern)));
   CommandOutputs::probe(out, "decode");
-  const int count = make_pattern(o.pattern, system.pattern)->traits().frames;
+  const int count = system.code->traits().frames;
   std::vector<cv::Mat> frames = read_frames(o.frames_dir, count, to_string(o.pattern));
   const ScanResult result = decode_frames(system, std::move(frames));
   CommandOutputs outputs(out, "decode");

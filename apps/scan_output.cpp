@@ -15,8 +15,7 @@ namespace slvs::cli {
 nlohmann::ordered_json scan_summary_json(const ScanSystem& system, const ScanResult& r,
                                          double error_scale_mm) {
   const ScanSummary& s = r.summary;
-  const std::unique_ptr<Pattern> pattern = make_pattern(s.pattern, system.pattern);
-  const PatternTraits t = pattern->traits();
+  const PatternTraits& t = s.traits;
   nlohmann::ordered_json j;
   j["scenario"] = system.scenario.name;
   j["pattern"] = to_string(s.pattern);

@@ -177,12 +177,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Decodes r.frames, triangulates and judges, and fills the summary but its total time.
-void decode_and_judge(const ScanSystem& system, const Pattern& pattern, ScanResult& r) {
+void decode_and_judge(const ScanSystem& system, ScanResult& r) {
+  const Pattern& pattern = *system.code;
   const auto t0 = std::chrono::steady_clock::now();
   r.decoded = pattern.decode(r.frames);
   r.summary.decode_seconds = seconds_since(t0);
   triangulate_and_judge(system, pattern, r);
   r.summary.pattern = system.scenario.scan.pattern;
+  r.summary.traits = pattern.traits();
   r.summary.frames = static_cast<int>(r.frames.size());
   r.summary.projector_width = system.pattern.width;
   r.summary.projector_height = system.pattern.height;
@@ -214,10 +216,7 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   const ScanConfig& scan = scenario.scan;
   sys.model_camera = camera_from(scenario.camera);
   sys.model_projector = projector_from(scenario.projector);
-  sys.truth.camera = sys.model_camera;
-  sys.truth.camera.fx *= scenario.errors.fx_scale, sys.truth.camera.fy *= scenario.errors.fy_scale;
-  sys.truth.camera.u0 += scenario.errors.u0_offset,
-      sys.truth.camera.v0 += scenario.errors.v0_offset;
+  sys.truth.camera = true_camera_from(scenario.camera, scenario.errors);
   sys.truth.projector = true_projector_from(scenario.projector, scenario.errors);
   sys.truth.world_from_camera = pose_from_position_rotation_deg<double>(
       scenario.task.initial_position, scenario.task.initial_rotation_deg);
@@ -256,8 +255,8 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   ro.reference_distance = reference_distance(sys.truth);
   with_scan_keys([&] { validate_pattern_render_options(ro); });
 
-  const std::unique_ptr<Pattern> pattern = pattern_of_scan(scan.pattern, sys.pattern);
-  if (pattern->traits().colour && scan.camera == ScanCamera::kGrey)
+  sys.code = pattern_of_scan(scan.pattern, sys.pattern);
+  if (sys.code->traits().colour && scan.camera == ScanCamera::kGrey)
     throw std::invalid_argument(std::string("scan.camera: pattern \"") + to_string(scan.pattern) +
                                 "\" is a colour pattern and needs camera = \"colour\"");
   return sys;
@@ -265,23 +264,19 @@ ScanSystem build_scan_system(const Scenario& scenario) {
 
 ScanResult run_scan(const ScanSystem& system) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<Pattern> pattern =
-      pattern_of_scan(system.scenario.scan.pattern, system.pattern);
   ScanResult r;
-  r.patterns = pattern->generate();
+  r.patterns = system.code->generate();
   const PatternRenderer renderer =
       with_scan_keys([&] { return PatternRenderer(system.truth, system.render); });
   r.frames = renderer.render(r.patterns);
   r.truth = renderer.truth();
-  decode_and_judge(system, *pattern, r);
+  decode_and_judge(system, r);
   r.summary.seconds = seconds_since(t0);
   return r;
 }
 
 ScanResult decode_frames(const ScanSystem& system, std::vector<cv::Mat> frames) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<Pattern> pattern =
-      pattern_of_scan(system.scenario.scan.pattern, system.pattern);
   ScanResult r;
   for (const cv::Mat& f : frames)
     if (!f.empty() && (f.cols != system.model_camera.width || f.rows != system.model_camera.height))
@@ -290,7 +285,7 @@ ScanResult decode_frames(const ScanSystem& system, std::vector<cv::Mat> frames) 
                                   std::to_string(system.model_camera.width) + "x" +
                                   std::to_string(system.model_camera.height));
   r.frames = std::move(frames);
-  decode_and_judge(system, *pattern, r);
+  decode_and_judge(system, r);
   r.summary.seconds = seconds_since(t0);
   return r;
 }

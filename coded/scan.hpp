@@ -33,11 +33,12 @@ namespace slvs::inline coded {
 // Everything a scan needs, from a scenario.
 struct ScanSystem {
   Scenario scenario;
-  PatternScene truth;                  // true camera, true projector, camera pose, surface
-  PinholeCamera<double> model_camera;  // nominal: decoding and triangulation
-  Projector<double> model_projector;   // nominal
-  PatternOptions pattern;              // the [projector] size, [scan] axes and options
-  PatternRenderOptions render;         // the [scan] radiometry
+  PatternScene truth;                   // true camera, true projector, camera pose, surface
+  PinholeCamera<double> model_camera;   // nominal: decoding and triangulation
+  Projector<double> model_projector;    // nominal
+  PatternOptions pattern;               // the [projector] size, [scan] axes and options
+  std::shared_ptr<const Pattern> code;  // scan.pattern built from `pattern`, once
+  PatternRenderOptions render;          // the [scan] radiometry
 };
 
 // The [projector] table as a Projector (nominal) and with the [errors] applied (truth).
@@ -80,6 +81,7 @@ struct ScanSummary {
   double seconds = 0.0;           // wall-clock time of rendering + decoding + triangulation
   double decode_seconds = 0.0;    // decoding alone
   bool has_truth = true;
+  PatternTraits traits;  // of the pattern decoded
 };
 
 struct ScanResult {
@@ -91,7 +93,7 @@ struct ScanResult {
   ScanSummary summary;
 };
 
-// Renders, decodes, triangulates and judges. Throws std::invalid_argument.
+// Renders, decodes, triangulates and judges with system.code. Throws std::invalid_argument.
 ScanResult run_scan(const ScanSystem& system);
 
 // Decodes frames of a real camera (no truth) with the system's pattern and nominal models.

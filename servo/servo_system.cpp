@@ -212,6 +212,15 @@ LaserSensor<double> nominal_sensor_from(const SensorConfig& c) {
   return sensor;
 }
 
+PinholeCamera<double> true_camera_from(const CameraConfig& c, const ErrorsConfig& err) {
+  PinholeCamera<double> cam = camera_from(c);
+  cam.fx *= err.fx_scale;
+  cam.fy *= err.fy_scale;
+  cam.u0 += err.u0_offset;
+  cam.v0 += err.v0_offset;
+  return cam;
+}
+
 Surface<double> surface_from(const SurfaceConfig& c) {
   switch (c.type) {
     case SurfaceType::kPlane:
@@ -228,7 +237,6 @@ Surface<double> surface_from(const SurfaceConfig& c) {
   }
   throw ServoError("surface.type: unsupported");
 }
-
 
 void axis_tilt_and_depth(const Surface<double>& surface_c, double& tilt_deg, double& depth) {
   const RayHit<double> hit =
@@ -334,11 +342,7 @@ ServoSystem build_servo_system(const Scenario& scenario) {
     throw ServoError("sensor.laser: at least 3 lasers are needed");
 
   // Truth.
-  sys.true_camera = sys.model_camera;
-  sys.true_camera.fx *= err.fx_scale;
-  sys.true_camera.fy *= err.fy_scale;
-  sys.true_camera.u0 += err.u0_offset;
-  sys.true_camera.v0 += err.v0_offset;
+  sys.true_camera = true_camera_from(scenario.camera, err);
   sys.true_sensor = moved_sensor<double>(sys.model_sensor, rotation_deg(err.sensor_rotation_deg),
                                          err.sensor_translation);
   if (!err.lasers.empty()) {

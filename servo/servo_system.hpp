@@ -52,6 +52,10 @@ struct ServoSystem {
 // The nominal camera of [camera] (pixels, distortion as given).
 PinholeCamera<double> camera_from(const CameraConfig& camera);
 
+// The true camera: [camera] with the camera entries of [errors] (true fx = fx_scale * fx, true
+// u0 = u0 + u0_offset, the same for y; distortion as nominal).
+PinholeCamera<double> true_camera_from(const CameraConfig& camera, const ErrorsConfig& errors);
+
 // The surface of [surface], in the world frame.
 Surface<double> surface_from(const SurfaceConfig& surface);
 

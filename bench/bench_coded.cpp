@@ -8,12 +8,14 @@
 //                               decoded
 //                               (fraction of the camera pixels decoded), vs_opencv (OpenCV
 //                               baseline processor time / ours, both measured in this run).
+//   BM_RenderGeometry, BM_RenderFrame   the pattern renderer (below).
 //   BM_OpencvGrayCodeBaseline   baseline: OpenCV's GrayCodePattern on the opencv_gray frames:
 //                               the shadow mask (|white - black| > 40, its computeShadowMasks
 //                               rule, which is private) then getProjPixel at every lit pixel.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <ctime>
 #include <map>
 #include <opencv2/core/utility.hpp>
@@ -24,6 +26,7 @@
 #include <vector>
 
 #include <slvs/coded/pattern.hpp>
+#include <slvs/coded/pattern_render.hpp>
 
 namespace slvs::bench {
 namespace {
@@ -161,9 +164,49 @@ void BM_Decode(benchmark::State& state, PatternKind kind) {
   state.counters["vs_opencv"] = seconds > 0.0 ? baseline_seconds() / (seconds / n) : NAN;
 }
 
+// Rendering of projected patterns (coded/pattern_render.hpp): a 640 x 480 camera with radial
+// distortion, a 1024 x 768 projector 0.2 m to its right aimed at a ball 1 m ahead, n = 2, default
+// noise, a random colour pattern. BM_RenderGeometry: building the renderer (subsample hits,
+// shadows, shading); BM_RenderFrame/0: one frame; /1: one frame with projector defocus 1.5 px
+// and camera blur 0.8 px.
+PatternScene render_scene() {
+  PatternScene scene;
+  scene.camera = {800.0, 800.0, 320.0, 240.0, -0.05, 0.0, 640, 480};
+  scene.projector =
+      aimed_projector<double>({1500.0, 1500.0, 512.0, 384.0, 0.0, 0.0, 1024, 768},
+                              Eigen::Vector3d(0.2, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, 1.0));
+  scene.surface_world = sphere<double>(Eigen::Vector3d(0.0, 0.0, 1.0), 0.3);
+  return scene;
+}
+
+void BM_RenderGeometry(benchmark::State& state) {
+  const PatternScene scene = render_scene();
+  for (auto _ : state) {
+    const PatternRenderer renderer(scene);
+    benchmark::DoNotOptimize(renderer.truth().lit_pixels);
+  }
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  PatternRenderOptions o;
+  if (state.range(0) == 1) o.projector_blur_sigma = 1.5, o.blur_sigma = 0.8;
+  const PatternRenderer renderer(render_scene(), o);
+  cv::Mat pattern(768, 1024, CV_8UC3);
+  cv::randu(pattern, 0, 256);
+  std::uint64_t frame = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.render(pattern, frame++));
+  state.counters["lit_pixels"] = renderer.truth().lit_pixels;
+}
+
 // One BM_Decode per kind that make_pattern builds.
 const bool registered = [] {
   benchmark::RegisterBenchmark("BM_OpencvGrayCodeBaseline", BM_OpencvGrayCodeBaseline)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_RenderGeometry", BM_RenderGeometry)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_RenderFrame", BM_RenderFrame)
+      ->Arg(0)
+      ->Arg(1)
       ->Unit(benchmark::kMillisecond);
   for (PatternKind kind : all_pattern_kinds())
     benchmark::RegisterBenchmark((std::string("BM_Decode/") + to_string(kind)).c_str(), BM_Decode,

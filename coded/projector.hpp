@@ -82,6 +82,21 @@ Projector<S> projector_in_camera(const PinholeCamera<S>& lens, const Pose<S>& wo
   return {lens, world_from_camera.inverse() * world_from_projector};
 }
 
+// A projector at `position` (camera frame) whose optical axis passes through `target`, its x
+// axis as close to the camera's x as possible (target - position not along the camera's x).
+template <class S>
+Projector<S> aimed_projector(const PinholeCamera<S>& lens, const Vec3<S>& position,
+                             const Vec3<S>& target) {
+  const Vec3<S> z = (target - position).normalized();
+  const Vec3<S> x = (Vec3<S>::UnitX() - z * z.x()).normalized();
+  Pose<S> pose;
+  pose.R.col(0) = x;
+  pose.R.col(1) = z.cross(x);
+  pose.R.col(2) = z;
+  pose.p = position;
+  return {lens, pose};
+}
+
 // The camera's ray through a camera pixel (distortion removed by PinholeCamera::normalised):
 // origin the camera centre (0), unit direction, camera frame.
 template <class S>

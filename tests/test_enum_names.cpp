@@ -11,9 +11,9 @@
 #include <slvs/analysis/equilibrium.hpp>
 #include <slvs/analysis/layout.hpp>
 #include <slvs/analysis/stability.hpp>
+#include <slvs/analysis/sweep.hpp>
 #include <slvs/coded/pattern_render.hpp>
 #include <slvs/coded/triangulate.hpp>
-#include <slvs/analysis/sweep.hpp>
 #include <slvs/model/spot.hpp>
 #include <slvs/scenario/scenario.hpp>
 #include <slvs/servo/simulate.hpp>
@@ -28,15 +28,13 @@ namespace {
 template <class Enum>
 class EnumNames : public ::testing::Test {};
 
-using NamedEnums =
-    ::testing::Types<SpotStatus, FeatureSetKind, SurfaceType, SensorLayout, DesiredSource,
-                     PointCoordinates, DepthChoice, InteractionChoice, ControlledDof,
-                     SimulationMode, StopReason, PlantKind, EquilibriumKind, EquilibriumMethod,
-                     StabilityVerdict, StabilityModel, SweepOutcome, BasinClass, LayoutObjective,
-                     LayoutStartKind, DetectionStatus, BlobRejection, BoxVerdict, EquilibriumProof,
-                     CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter, PChoice,
-                     PatternKind, CodedAxes, ScanCamera, AlbedoMap, EdgeMethod, PixelLight,
-                     TriangulationStatus, ProjectorAxis>;
+using NamedEnums = ::testing::Types<
+    SpotStatus, FeatureSetKind, SurfaceType, SensorLayout, DesiredSource, PointCoordinates,
+    DepthChoice, InteractionChoice, ControlledDof, SimulationMode, StopReason, PlantKind,
+    EquilibriumKind, EquilibriumMethod, StabilityVerdict, StabilityModel, SweepOutcome, BasinClass,
+    LayoutObjective, LayoutStartKind, DetectionStatus, BlobRejection, BoxVerdict, EquilibriumProof,
+    CounterexampleKind, CertifyVerdict, CandidateKind, ServoParameter, PChoice, PatternKind,
+    CodedAxes, ScanCamera, AlbedoMap, EdgeMethod, PixelLight, TriangulationStatus, ProjectorAxis>;
 TYPED_TEST_SUITE(EnumNames, NamedEnums);
 
 TYPED_TEST(EnumNames, EveryValueHasOneNameThatReadsBack) {

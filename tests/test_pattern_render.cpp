@@ -3,7 +3,6 @@
 // projector response and defocus, noise and determinism, bad options and scenes.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -15,7 +14,6 @@
 namespace slvs {
 namespace {
 
-using slvs::testing::aimed_projector;
 using slvs::testing::invalid_argument_of;
 
 PinholeCamera<double> small_camera(double k1 = 0.0) {
@@ -518,34 +516,6 @@ TEST(PatternRender, PatternOfAnotherSizeOrTypeIsRefused) {
               "pattern_render: the pattern is 200x100, the projector 256x128");
   }
   EXPECT_NO_THROW(renderer.render(cv::Mat(128, 256, CV_8UC1, cv::Scalar(0))));
-}
-
-// ---- Cost (not run by default: --gtest_also_run_disabled_tests) ----
-
-TEST(PatternRender, DISABLED_TimePerFrame) {
-  PatternScene scene;
-  scene.camera = {800.0, 800.0, 320.0, 240.0, -0.05, 0.0, 640, 480};
-  scene.projector = aimed_projector({1500.0, 1500.0, 512.0, 384.0, 0.0, 0.0, 1024, 768},
-                                    Eigen::Vector3d(0.2, 0.0, 0.0), Eigen::Vector3d(0, 0, 1.0));
-  scene.surface_world = sphere<double>(Eigen::Vector3d(0, 0, 1.0), 0.3);
-  PatternRenderOptions o;  // n = 2, default noise
-  const auto t0 = std::chrono::steady_clock::now();
-  const PatternRenderer renderer(scene, o);
-  const auto t1 = std::chrono::steady_clock::now();
-  cv::Mat pattern(768, 1024, CV_8UC3);
-  cv::randu(pattern, 0, 256);
-  const int frames = 20;
-  for (int f = 0; f < frames; ++f) renderer.render(pattern, f);
-  const auto t2 = std::chrono::steady_clock::now();
-  o.projector_blur_sigma = 1.5;
-  o.blur_sigma = 0.8;
-  const PatternRenderer blurred(scene, o);
-  const auto t3 = std::chrono::steady_clock::now();
-  for (int f = 0; f < frames; ++f) blurred.render(pattern, f);
-  const auto t4 = std::chrono::steady_clock::now();
-  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  std::printf("geometry %.1f ms; per frame %.2f ms (no blur), %.2f ms (both blurs); lit %d px\n",
-              ms(t0, t1), ms(t1, t2) / frames, ms(t3, t4) / frames, renderer.truth().lit_pixels);
 }
 
 }  // namespace

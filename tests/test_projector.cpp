@@ -18,7 +18,6 @@
 namespace slvs {
 namespace {
 
-using slvs::testing::aimed_projector;
 using slvs::testing::invalid_argument_of;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

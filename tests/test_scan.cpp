@@ -26,7 +26,6 @@
 namespace slvs {
 namespace {
 
-using slvs::testing::aimed_projector;
 using slvs::testing::invalid_argument_of;
 
 const std::string kPlane = std::string(SLVS_SOURCE_DIR) + "/scenarios/scan_plane.toml";

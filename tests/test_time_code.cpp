@@ -16,7 +16,6 @@
 namespace slvs {
 namespace {
 
-using slvs::testing::aimed_projector;
 using slvs::testing::invalid_argument_of;
 
 PatternOptions projector(int width, int height, CodedAxes axes) {

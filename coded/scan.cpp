@@ -238,7 +238,8 @@ ScanSystem build_scan_system(const Scenario& scenario) {
   ro.colour_camera = scan.camera == ScanCamera::kColour;
   ro.reflectance = scan.reflectance;
   if (scan.albedo == AlbedoMap::kChecker) {
-    check_reflectance("scan.reflectance", scan.reflectance);
+    // scan.reflectance is checked with the render options; the second colour only enters the
+    // 8-bit texture, which would clip it.
     check_reflectance("scan.checker_reflectance", scan.checker_reflectance);
     ro.texture = checker_texture(scan.reflectance, scan.checker_reflectance);
     ro.texture_scale = scan.checker_size / 32.0;
